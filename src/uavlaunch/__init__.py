@@ -1,3 +1,13 @@
-"""uavlaunch: a simulator for pneumatic UAV launchers."""
+"""uavlaunch: a simulator for pneumatic UAV launchers.
+
+>>> from uavlaunch import load_config, simulate
+>>> result = simulate(load_config("examples/pl40_class.toml"))
+>>> result.summary.launch_velocity  # m/s
+"""
 
 __version__ = "0.1.0"
+
+from .config import ConfigError, Launcher, load_config  # noqa: E402
+from .simulation import SimulationError, simulate  # noqa: E402
+
+__all__ = ["ConfigError", "Launcher", "SimulationError", "load_config", "simulate", "__version__"]

@@ -1,0 +1,105 @@
+"""Shuttle on the rail: wheel contacts, friction and acceleration
+(model.md section 6).
+
+Rail frame: x along the rail toward launch, y normal to it; origin at the
+centre of wheel A (rear); station B (front) at x = x_B. A station bears on
+the lower rail (contact point y = -r, normal +y) or on the upper rail
+(y = +r, normal -y). The contact *mode* is a 2-bit number:
+bit 0 set = station A on the upper rail, bit 1 set = station B on the upper
+rail. Mode 0 is "all wheels on the lower rail", mode 2 is the paper's "front
+wheels lifted".
+"""
+
+import math
+
+from numba import njit
+
+MODE_NAMES = ("A lower, B lower", "A upper, B lower", "A lower, B upper", "A upper, B upper")
+
+
+@njit(cache=True)
+def station_side(mode, station):
+    """Normal direction n_i of station 0 (A) or 1 (B): +1 lower rail, -1 upper."""
+    return -1.0 if (mode >> station) & 1 else 1.0
+
+
+@njit(cache=True)
+def _det3(a11, a12, a13, a21, a22, a23, a31, a32, a33):
+    return a11 * (a22 * a33 - a23 * a32) - a12 * (a21 * a33 - a23 * a31) + a13 * (
+        a21 * a32 - a22 * a31
+    )
+
+
+@njit(cache=True)
+def solve_contact(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta):
+    """Acceleration and normal forces of the shuttle in one contact mode.
+
+    Solves the 3 x 3 system of model.md section 6 for (a, N_A, N_B):
+        x-force:  M a + mu (N_A + N_B)         = T cos(beta) - M g sin(theta)
+        y-force:  n_A N_A + n_B N_B            = T sin(beta) + M g cos(theta)
+        moment:   M y_cg a + sum (x_i n_i + mu y_i) N_i
+                      = x_F T sin(beta) + y_F T cos(beta) + M g (x_cg cos(theta) - y_cg sin(theta))
+    with friction mu N_i opposing forward motion at each contact. With
+    ``gravity_only`` the friction is mu M g cos(theta) instead (the model of
+    earlier studies), acting at the lower rail's height; the normal forces
+    then follow from the y-force and moment balances.
+
+    Returns (a [m/s^2], N_A [N], N_B [N], F_A [N], F_B [N]) where F_i is the
+    friction force at station i.
+    """
+    n1 = station_side(mode, 0)
+    n2 = station_side(mode, 1)
+    y1 = -r * n1  # contact point height: -r on the lower rail, +r on the upper
+    y2 = -r * n2
+    cb = math.cos(beta)
+    sb = math.sin(beta)
+    bx = T * cb - M * g * math.sin(theta)
+    by = T * sb + M * g * math.cos(theta)
+    bm = x_F * T * sb + y_F * T * cb + M * g * (x_cg * math.cos(theta) - y_cg * math.sin(theta))
+    if gravity_only:
+        F = mu * M * g * math.cos(theta)
+        a = (bx - F) / M
+        # station A sits at x = 0, so the moment balance gives N_B directly
+        N2 = (bm - M * y_cg * a - r * F) / (x_B * n2)
+        N1 = (by - n2 * N2) / n1
+        total = N1 + N2
+        if total > 0.0:
+            return a, N1, N2, F * N1 / total, F * N2 / total
+        return a, N1, N2, 0.5 * F, 0.5 * F
+    c1 = mu * y1
+    c2 = x_B * n2 + mu * y2
+    D = _det3(M, mu, mu, 0.0, n1, n2, M * y_cg, c1, c2)
+    a = _det3(bx, mu, mu, by, n1, n2, bm, c1, c2) / D
+    N1 = _det3(M, bx, mu, 0.0, by, n2, M * y_cg, bm, c2) / D
+    N2 = _det3(M, mu, bx, 0.0, n1, by, M * y_cg, c1, bm) / D
+    return a, N1, N2, mu * N1, mu * N2
+
+
+@njit(cache=True)
+def force_scale(M, g, T):
+    """Force scale used for the tolerance of the N >= 0 test [N]."""
+    return M * g + abs(T) + 1.0
+
+
+@njit(cache=True)
+def mode_is_valid(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta):
+    """True when every normal force of ``mode`` is non-negative (to round-off)."""
+    _, N1, N2, _, _ = solve_contact(
+        mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta
+    )
+    tol = 1e-9 * force_scale(M, g, T)
+    return N1 >= -tol and N2 >= -tol
+
+
+@njit(cache=True)
+def select_mode(current, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta):
+    """The contact mode whose normal forces are all non-negative, keeping the
+    current one while it stays valid (no chatter). Returns -1 if none holds
+    (the shuttle would leave the rail)."""
+    args = (mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta)
+    if current >= 0 and mode_is_valid(current, *args):
+        return current
+    for mode in range(4):
+        if mode != current and mode_is_valid(mode, *args):
+            return mode
+    return -1

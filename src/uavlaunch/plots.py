@@ -1,0 +1,201 @@
+"""Figures of a launch (matplotlib): the time-history panel, friction against
+cable pull, the energy split, and comparisons of several launches.
+
+Units are converted here, at the edge: pressures in bar gauge, acceleration
+in g, time in ms, force in kN, energy in kJ. The figures are plain
+:class:`matplotlib.figure.Figure` objects, not registered with pyplot, so
+importing this module picks no GUI backend and nothing is ever shown.
+Every function draws into the given ``ax`` / ``axes`` or makes a new Figure,
+and returns the Figure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from math import cos
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+# column -> (divisor from SI, axis label)
+_SCALE = {
+    "time": (1e-3, "time [ms]"),
+    "tank_pressure_gauge": (1e5, "tank pressure\n[bar gauge]"),
+    "cylinder_pressure_gauge": (1e5, "cylinder pressure\n[bar gauge]"),
+    "shuttle_acceleration_g": (1.0, "acceleration [g]"),
+    "shuttle_position": (1.0, "displacement [m]"),
+    "shuttle_velocity": (1.0, "velocity [m/s]"),
+    "cable_tension": (1e3, "cable pull force [kN]"),
+    "friction_total": (1e3, "rail friction force [kN]"),
+}
+KJ = 1e3
+MARKED_EVENTS = ("breakaway", "wheel-lift", "separation")
+
+
+def _scaled(df, column: str) -> np.ndarray:
+    """A time-series column in display units (see ``_SCALE``)."""
+    return df[column].to_numpy(dtype=float) / _SCALE[column][0]
+
+
+def _axes(axes, n: int, figsize) -> tuple[Figure, list]:
+    """The given Axes (one, or a sequence of ``n``) or ``n`` new stacked Axes
+    sharing x in a new Figure."""
+    if axes is None:
+        fig = Figure(figsize=figsize, layout="constrained")
+        axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
+    axes = list(axes) if isinstance(axes, Sequence | np.ndarray) else [axes]
+    if len(axes) != n:
+        raise ValueError(f"need {n} Axes, got {len(axes)}")
+    return axes[0].figure, axes
+
+
+def _mark_events(axes, events, label_ax) -> None:
+    """Dotted vertical lines at the breakaway, wheel-lift and separation
+    events on every Axes; one small label per group of nearby events, above
+    ``label_ax`` (with the event times in ms)."""
+    marked = [e for e in events if e.name in MARKED_EVENTS]
+    if not marked:
+        return
+    t = np.array([e.time for e in marked]) / _SCALE["time"][0]
+    for ax in axes:
+        for ti in t:
+            ax.axvline(ti, color="0.45", ls=":", lw=0.9, zorder=0)
+    # events closer than 4 % of the time span share one label
+    span = max(label_ax.get_xlim()[1] - label_ax.get_xlim()[0], 1e-12)
+    groups: list[list[int]] = []
+    for i in range(len(marked)):
+        if groups and t[i] - t[groups[-1][-1]] < 0.04 * span:
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    for g in groups:
+        text = ", ".join(f"{marked[i].name} {t[i]:.3g} ms" for i in g)
+        right = t[g[0]] > label_ax.get_xlim()[0] + 0.5 * span
+        label_ax.annotate(
+            text, (t[g[0]], 1.0), xycoords=label_ax.get_xaxis_transform(),
+            xytext=(0, 2), textcoords="offset points", fontsize=7, color="0.3",
+            ha="right" if right else "left", va="bottom",
+        )
+
+
+def time_history(result, axes=None) -> Figure:
+    """The time-history panel: (a) tank and (b) cylinder pressure [bar gauge],
+    (c) shuttle acceleration [g], (d) displacement [m] and (e) velocity [m/s]
+    against time [ms], with the breakaway, wheel-lift and separation events
+    marked. ``axes``: five Axes to draw into (default: a new Figure)."""
+    fig, axes = _axes(axes, 5, (7.0, 9.5))
+    df = result.timeseries
+    t = _scaled(df, "time")
+    columns = ("tank_pressure_gauge", "cylinder_pressure_gauge", "shuttle_acceleration_g",
+               "shuttle_position", "shuttle_velocity")
+    for ax, column, letter in zip(axes, columns, "abcde", strict=True):
+        ax.plot(t, _scaled(df, column), color="C0", lw=1.4)
+        ax.set_ylabel(f"({letter}) {_SCALE[column][1]}")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel(_SCALE["time"][1])
+    axes[0].margins(x=0.015)  # keeps event lines at the ends off the spines
+    _mark_events(axes, result.events, axes[0])
+    v = result.summary.launch_velocity
+    fig.suptitle(f"{result.config.name or 'launch'}: "
+                 + (f"launch velocity {v:.2f} m/s" if v is not None else "no separation"))
+    return fig
+
+
+def friction_vs_pull(result, ax=None) -> Figure:
+    """Total rail friction force [kN] and shuttle acceleration [g, right axis]
+    against the cable pull force [kN] over the sliding stage, with the
+    gravity-only friction mu_k M g cos(theta) of earlier studies for
+    comparison (M = shuttle + payload mass)."""
+    fig, (ax,) = _axes(ax, 1, (6.5, 4.2))
+    cfg = result.config
+    df = result.timeseries
+    df = df[df["stage"] == "sliding"]
+    pull = _scaled(df, "cable_tension")
+    unit = _SCALE["friction_total"][0]
+    mass = cfg.shuttle.mass + cfg.payload.total_mass
+    gravity_only = (cfg.shuttle.kinetic_friction * mass * cfg.environment.gravity
+                    * cos(cfg.rail.angle))
+    friction = _scaled(df, "friction_total")
+    lines = ax.plot(pull, friction, color="C0", lw=1.6,
+                    label=f"rail friction ({cfg.model.friction} model)")
+    lines.append(ax.axhline(gravity_only / unit, color="C0", ls="--",
+                            lw=1.2, label="gravity-only friction (earlier studies)"))
+    ax.set_xlabel(_SCALE["cable_tension"][1])
+    ax.set_ylabel(_SCALE["friction_total"][1], color="C0")
+    ax.set_ylim(0, 1.1 * max(friction.max(), gravity_only / unit))
+    ax.grid(alpha=0.3)
+    ax.text(0.98, 0.08, f"peak friction {friction.max() * unit:.0f} N = "
+            f"{friction.max() * unit / gravity_only:.3g} x gravity-only ({gravity_only:.3g} N)",
+            transform=ax.transAxes, ha="right", va="bottom", fontsize=8, color="C0")
+    ax2 = ax.twinx()
+    acceleration = _scaled(df, "shuttle_acceleration_g")
+    lines += ax2.plot(pull, acceleration, color="C3", lw=1.2, ls="-.",
+                      label="shuttle acceleration (right axis)")
+    ax2.set_ylabel(_SCALE["shuttle_acceleration_g"][1], color="C3")
+    ax2.set_ylim(0, 1.6 * acceleration.max())  # keeps the two lines apart
+    ax.legend(handles=lines, loc="upper left", fontsize=8)
+    ax.set_title("Rail friction and acceleration against cable pull (sliding stage)",
+                 fontsize=10)
+    return fig
+
+
+def energy_split(result, ax=None) -> Figure:
+    """Horizontal bars of where the initial gas energy went at the end of the
+    launch [kJ], each labelled with its share [%] of the initial energy; the
+    audit residual is noted in the corner."""
+    fig, (ax,) = _axes(ax, 1, (7.0, 4.2))
+    audit = result.energy
+    e0 = audit.initial_total
+    names = list(audit.final)
+    values = np.array([audit.final[k] for k in names]) / KJ + 0.0  # + 0.0: no "-0"
+    bars = ax.barh([k.replace("_", " ") for k in names], values, color="C0")
+    ax.bar_label(bars, [f"{v:.3g} kJ ({100 * v * KJ / e0:.2g} %)" for v in values],
+                 padding=3, fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xlim(min(0.0, values.min()), 1.3 * values.max())
+    ax.set_xlabel("energy at the end of the launch [kJ]")
+    ax.set_title(f"Energy split of the initial gas energy E0 = {e0 / KJ:.4g} kJ", fontsize=10)
+    ax.text(0.98, 0.04, f"audit residual {audit.residual:.2g} J\n"
+            f"({audit.relative_residual:.1e} of E0)", transform=ax.transAxes,
+            ha="right", va="bottom", fontsize=8, color="0.3")
+    ax.grid(axis="x", alpha=0.3)
+    return fig
+
+
+def compare_time_histories(results: Mapping, axes=None) -> Figure:
+    """Overlay of several launches (``{label: LaunchResult}``): shuttle
+    velocity [m/s] and cylinder pressure [bar gauge] against time [ms]; a
+    dot marks each separation. ``axes``: two Axes (default: a new Figure)."""
+    fig, axes = _axes(axes, 2, (7.0, 5.5))
+    for i, (label, result) in enumerate(results.items()):
+        df = result.timeseries
+        t = _scaled(df, "time")
+        for ax, column in zip(axes, ("shuttle_velocity", "cylinder_pressure_gauge"),
+                              strict=True):
+            y = _scaled(df, column)
+            ax.plot(t, y, color=f"C{i}", lw=1.4, label=label)
+            if result.separated:
+                ax.plot(t[-1], y[-1], "o", color=f"C{i}", ms=4)
+    for ax, column in zip(axes, ("shuttle_velocity", "cylinder_pressure_gauge"), strict=True):
+        ax.set_ylabel(_SCALE[column][1])
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel(_SCALE["time"][1])
+    return fig
+
+
+def save_figures(result, directory, formats=("png",)) -> list[Path]:
+    """Write time_history, friction_vs_pull and energy_split in each of
+    ``formats`` (120 dpi) to ``directory`` (made if missing); return the paths."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for plot in (time_history, friction_vs_pull, energy_split):
+        fig = plot(result)
+        for fmt in formats:
+            path = directory / f"{plot.__name__}.{fmt}"
+            fig.savefig(path, dpi=120)
+            paths.append(path)
+        fig.clear()  # not in pyplot's registry: cleared and dropped is closed
+    return paths

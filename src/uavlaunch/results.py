@@ -1,0 +1,397 @@
+"""The immutable result of one launch: summary, events, time series and the
+energy audit (model.md section 8), with CSV / Parquet / JSON export.
+
+Every exported file records the package version and the full resolved
+configuration, so a result can always be traced back to its inputs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import __version__
+from . import params as P
+from .contact import MODE_NAMES
+from .dynamics import (
+    EV_BREAKAWAY,
+    EV_CONTACT_A,
+    EV_CONTACT_B,
+    EV_DECELERATION,
+    EV_FLOW_REGIME,
+    EV_MODE_RESELECT,
+    EV_RAIL_END,
+    EV_STICK,
+    EV_STROKE_END,
+    EV_VALVE_OPEN,
+)
+from .pneumatics import internal_energy
+
+SEPARATION_REASONS = {
+    EV_STROKE_END: "stroke-end",
+    EV_RAIL_END: "rail-end",
+    EV_DECELERATION: "deceleration",
+}
+
+# units of the time-series columns (SI)
+UNITS = {
+    "time": "s", "stage": "-", "contact_mode": "-",
+    "tank_pressure_abs": "Pa", "tank_pressure_gauge": "Pa", "tank_temperature": "K",
+    "tank_gas_mass": "kg",
+    "cylinder_pressure_abs": "Pa", "cylinder_pressure_gauge": "Pa",
+    "cylinder_temperature": "K", "cylinder_gas_mass": "kg", "cylinder_volume": "m^3",
+    "mass_flow": "kg/s", "choked": "-", "valve_opening": "-",
+    "piston_position": "m", "piston_speed": "m/s", "piston_force": "N",
+    "shuttle_position": "m", "shuttle_velocity": "m/s", "shuttle_acceleration": "m/s^2",
+    "shuttle_acceleration_g": "g", "cable_tension": "N",
+    "normal_force_A": "N", "normal_force_B": "N", "friction_A": "N", "friction_B": "N",
+    "friction_total": "N", "inlet_jet_force": "N", "energy_residual": "J",
+}
+
+
+@dataclass(frozen=True)
+class Event:
+    """One stage change: ``name``, ``time`` [s], shuttle ``position`` [m] and
+    ``velocity`` [m/s], and the ``cause`` in words."""
+
+    name: str
+    time: float
+    position: float
+    velocity: float
+    cause: str
+
+
+@dataclass(frozen=True)
+class EnergyAudit:
+    """Where the air's energy went (model.md section 8), all in J.
+
+    ``initial`` and ``final`` map each store or sink to its energy; the
+    residual E(end) - E(0) is the integration error (the model conserves E
+    exactly), ``relative_residual`` is it divided by E(0)."""
+
+    initial: dict[str, float]
+    final: dict[str, float]
+    residual: float
+    relative_residual: float
+
+    @property
+    def initial_total(self) -> float:
+        return sum(self.initial.values())
+
+    def split(self) -> dict[str, float]:
+        """The final split with the residual, as fractions of E(0)."""
+        E0 = self.initial_total
+        out = {k: v / E0 for k, v in self.final.items()}
+        out["residual"] = self.relative_residual
+        return out
+
+
+@dataclass(frozen=True)
+class Summary:
+    """The headline figures of a launch (SI units)."""
+
+    launch_velocity: float | None
+    separation_time: float | None
+    separation_position: float | None
+    separation_reason: str | None
+    breakaway_time: float | None
+    wheel_lift_time: float | None
+    peak_acceleration_g: float
+    peak_pull_force: float
+    max_friction_force: float
+    tank_pressure_final: float
+    cylinder_pressure_final: float
+    air_mass_used: float
+    energy_audit_residual: float
+    energy: dict[str, float]
+    tank_pressure_final_gauge: float
+    cylinder_pressure_final_gauge: float
+    peak_acceleration: float
+    peak_cylinder_pressure: float
+    payload_kinetic_energy: float
+    steps: int
+    method: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class LaunchResult:
+    """Everything one launch produced. Immutable: the time series is handed
+    out as a copy."""
+
+    config: Any  # uavlaunch.config.Launcher
+    summary: Summary
+    events: tuple[Event, ...]
+    energy: EnergyAudit
+    solver: dict[str, Any]
+    separated: bool
+    _timeseries: pd.DataFrame = field(repr=False)
+    version: str = __version__
+
+    @property
+    def timeseries(self) -> pd.DataFrame:
+        """Time series, one row per stored step (both sides of each event);
+        columns and units in :data:`UNITS` (also ``df.attrs["units"]``)."""
+        return self._timeseries.copy()
+
+    # -- export ---------------------------------------------------------
+    def metadata(self) -> dict[str, Any]:
+        """Version, full resolved config and solver statistics."""
+        return {
+            "uavlaunch_version": self.version,
+            "config": self.config.to_dict(),
+            "solver": self.solver,
+        }
+
+    def to_dict(self, timeseries: bool = True) -> dict[str, Any]:
+        d = self.metadata()
+        d["summary"] = self.summary.to_dict()
+        d["events"] = [asdict(e) for e in self.events]
+        d["energy"] = asdict(self.energy)
+        if timeseries:
+            df = self._timeseries
+            d["units"] = UNITS
+            d["timeseries"] = {c: df[c].tolist() for c in df.columns}
+        return d
+
+    def to_json(self, path: str | Path | None = None, timeseries: bool = True) -> str:
+        text = json.dumps(_jsonable(self.to_dict(timeseries)), indent=1)
+        if path is not None:
+            Path(path).write_text(text)
+        return text
+
+    def to_csv(self, path: str | Path) -> None:
+        """Time series as CSV; '#' header lines carry the version, config,
+        summary and units (read back with ``pd.read_csv(path, comment="#")``)."""
+        meta = self.metadata()
+        lines = [
+            f"# uavlaunch {self.version}",
+            "# config: " + json.dumps(_jsonable(meta["config"])),
+            "# summary: " + json.dumps(_jsonable(self.summary.to_dict())),
+            "# units: " + json.dumps(UNITS),
+        ]
+        with open(path, "w", newline="") as f:
+            f.write("\n".join(lines) + "\n")
+            self._timeseries.to_csv(f, index=False)
+
+    def to_parquet(self, path: str | Path) -> None:
+        """Time series as Parquet with the metadata in the file's schema."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.Table.from_pandas(self._timeseries, preserve_index=False)
+        meta = dict(table.schema.metadata or {})
+        meta[b"uavlaunch"] = json.dumps(
+            _jsonable({**self.metadata(), "summary": self.summary.to_dict(), "units": UNITS})
+        ).encode()
+        pq.write_table(table.replace_schema_metadata(meta), path)
+
+    def save(self, path: str | Path) -> Path:
+        """Write by extension: .csv, .parquet or .json."""
+        path = Path(path)
+        ext = path.suffix.lower()
+        if ext == ".csv":
+            self.to_csv(path)
+        elif ext in (".parquet", ".pq"):
+            self.to_parquet(path)
+        elif ext == ".json":
+            self.to_json(path)
+        else:
+            raise ValueError(f"unknown output format {ext!r}: use .csv, .parquet or .json")
+        return path
+
+    # -- display --------------------------------------------------------
+    def info(self) -> str:
+        """A readable text summary."""
+        from .report import summary_text
+
+        return summary_text(self)
+
+    def __str__(self) -> str:
+        return self.info()
+
+    def _repr_html_(self) -> str:
+        from .report import summary_html
+
+        return summary_html(self)
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        x = float(obj)
+        return x if math.isfinite(x) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
+    events = [Event("valve-opens", 0.0, 0.0, 0.0, "valve starts to open (t = 0)")]
+    for code, t, y, mode, before in zip(ev_code, ev_t, ev_y, ev_mode, modes_before):
+        t, x, v = float(t), float(y[P.S_X]), float(y[P.S_V])
+        code = int(code)
+        if code == EV_VALVE_OPEN:
+            events.append(Event("valve-open", t, x, v, "valve fully open (end of opening ramp)"))
+        elif code == EV_BREAKAWAY:
+            events.append(Event("breakaway", t, x, v, "driving force exceeds maximum static friction"))
+        elif code in (EV_CONTACT_A, EV_CONTACT_B, EV_MODE_RESELECT):
+            station = "A" if code == EV_CONTACT_A else "B"
+            name = "contact-change"
+            if (int(before) & 2) == 0 and (int(mode) & 2) == 2:
+                name = "wheel-lift"
+            cause = (
+                f"normal force at station {station} reached zero: "
+                f"{MODE_NAMES[int(before)]} -> {MODE_NAMES[int(mode)]}"
+            )
+            events.append(Event(name, t, x, v, cause))
+        elif code in (EV_FLOW_REGIME, EV_FLOW_REGIME + 1):
+            unchoked = code == EV_FLOW_REGIME
+            events.append(Event(
+                "valve-unchoked" if unchoked else "valve-choked", t, x, v,
+                "valve flow becomes subsonic" if unchoked else "valve flow becomes choked",
+            ))
+        elif code in (EV_FLOW_REGIME + 4, EV_FLOW_REGIME + 5):
+            events.append(Event(
+                "flow-reversal", t, x, v,
+                "cylinder pressure " + ("exceeds" if code == EV_FLOW_REGIME + 4 else "falls below")
+                + " tank pressure: the valve flow reverses",
+            ))
+        elif code == EV_STICK:
+            events.append(Event("stick", t, x, v, "shuttle came to rest and static friction holds"))
+        elif code in SEPARATION_REASONS:
+            cause = {
+                EV_STROKE_END: "piston reached the end of its stroke",
+                EV_RAIL_END: "front wheel station reached the end of the rail",
+                EV_DECELERATION: "shuttle decelerates faster than the free payload",
+            }[code]
+            events.append(Event("separation", t, x, v, f"{SEPARATION_REASONS[code]}: {cause}"))
+    return tuple(events)
+
+
+def _energy_audit(p, y0, y1, E0, E1):
+    k, M, m_pay = p[P.K], p[P.MASS], p[P.M_PAYLOAD]
+    V_c1 = p[P.V_0] + p[P.A_P] * y1[P.S_X] * math.cos(p[P.BETA]) / p[P.RATIO]
+    initial = {
+        "tank_gas": internal_energy(y0[P.S_PT], p[P.V_T], k),
+        "cylinder_gas": internal_energy(y0[P.S_PC], p[P.V_0], k),
+    }
+    v = y1[P.S_V]
+    final = {
+        "tank_gas": internal_energy(y1[P.S_PT], p[P.V_T], k),
+        "cylinder_gas": internal_energy(y1[P.S_PC], V_c1, k),
+        "payload_kinetic": 0.5 * m_pay * v**2,
+        "shuttle_kinetic": 0.5 * (M - m_pay) * v**2,
+        "potential": M * p[P.G] * y1[P.S_X] * math.sin(p[P.THETA]),
+        "rail_friction": y1[P.S_WF],
+        "atmosphere": y1[P.S_WA],
+        "transmission_loss": y1[P.S_WL],
+        "inlet_jet_work": -y1[P.S_WJ],  # a source: enters E with a minus sign
+    }
+    final = {k_: float(v_) for k_, v_ in final.items()}
+    initial = {k_: float(v_) for k_, v_ in initial.items()}
+    return EnergyAudit(initial, final, float(E1 - E0), float((E1 - E0) / E0))
+
+
+def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_y, ev_mode,
+                 *, separated, stats):
+    """Assemble a LaunchResult from the integrator's arrays."""
+    from .simulation import STAGE_NAMES
+
+    g = p[P.G]
+    P_atm = p[P.P_ATM]
+    df = pd.DataFrame(
+        {
+            "time": T,
+            "stage": pd.Categorical([STAGE_NAMES[int(s)] for s in stage], categories=STAGE_NAMES),
+            "contact_mode": pd.Categorical([MODE_NAMES[int(m)] for m in mode], categories=MODE_NAMES),
+            "tank_pressure_abs": Y[:, P.S_PT],
+            "tank_pressure_gauge": Y[:, P.S_PT] - P_atm,
+            "tank_temperature": aux[:, P.AX_TT],
+            "tank_gas_mass": Y[:, P.S_MT],
+            "cylinder_pressure_abs": Y[:, P.S_PC],
+            "cylinder_pressure_gauge": Y[:, P.S_PC] - P_atm,
+            "cylinder_temperature": aux[:, P.AX_TC],
+            "cylinder_gas_mass": Y[:, P.S_MC],
+            "cylinder_volume": p[P.V_0] + p[P.A_P] * aux[:, P.AX_XP],
+            "mass_flow": aux[:, P.AX_MDOT],
+            "choked": aux[:, P.AX_CHOKED] > 0.5,
+            "valve_opening": aux[:, P.AX_AREA],
+            "piston_position": aux[:, P.AX_XP],
+            "piston_speed": aux[:, P.AX_VP],
+            "piston_force": aux[:, P.AX_FP],
+            "shuttle_position": Y[:, P.S_X],
+            "shuttle_velocity": Y[:, P.S_V],
+            "shuttle_acceleration": aux[:, P.AX_A],
+            "shuttle_acceleration_g": aux[:, P.AX_A] / g if g > 0 else np.nan,
+            "cable_tension": aux[:, P.AX_TCABLE],
+            "normal_force_A": aux[:, P.AX_N1],
+            "normal_force_B": aux[:, P.AX_N2],
+            "friction_A": aux[:, P.AX_F1],
+            "friction_B": aux[:, P.AX_F2],
+            "friction_total": aux[:, P.AX_F1] + aux[:, P.AX_F2],
+            "inlet_jet_force": aux[:, P.AX_FJET],
+            "energy_residual": energy - energy[0],
+        }
+    )
+    df.attrs["units"] = dict(UNITS)
+
+    modes_before = []
+    prev = int(mode[0])
+    for m in ev_mode:
+        modes_before.append(prev)
+        prev = int(m)
+    events = _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before)
+    audit = _energy_audit(p, Y[0], Y[-1], energy[0], energy[-1])
+
+    def first(name):
+        for e in events:
+            if e.name == name:
+                return e
+        return None
+
+    sep = first("separation") if separated else None
+    brk = first("breakaway")
+    lift = first("wheel-lift")
+    sliding = df["stage"] == "sliding"
+    a_peak = float(df.loc[sliding, "shuttle_acceleration"].max()) if sliding.any() else 0.0
+    summary = Summary(
+        launch_velocity=sep.velocity if sep else None,
+        separation_time=sep.time if sep else None,
+        separation_position=sep.position if sep else None,
+        separation_reason=sep.cause.split(":")[0] if sep else None,
+        breakaway_time=brk.time if brk else None,
+        wheel_lift_time=lift.time if lift else None,
+        peak_acceleration_g=a_peak / g if g > 0 else float("nan"),
+        peak_pull_force=float(df["cable_tension"].max()),
+        max_friction_force=float(df.loc[sliding, "friction_total"].max()) if sliding.any() else 0.0,
+        tank_pressure_final=float(Y[-1, P.S_PT]),
+        cylinder_pressure_final=float(Y[-1, P.S_PC]),
+        air_mass_used=float(Y[0, P.S_MT] - Y[-1, P.S_MT]),
+        energy_audit_residual=audit.relative_residual,
+        energy=audit.split(),
+        tank_pressure_final_gauge=float(Y[-1, P.S_PT] - P_atm),
+        cylinder_pressure_final_gauge=float(Y[-1, P.S_PC] - P_atm),
+        peak_acceleration=a_peak,
+        peak_cylinder_pressure=float(Y[:, P.S_PC].max()),
+        payload_kinetic_energy=audit.final["payload_kinetic"],
+        steps=stats["steps"],
+        method=stats["method"],
+    )
+    return LaunchResult(
+        config=launcher, summary=summary, events=events, energy=audit, solver=stats,
+        separated=bool(separated), _timeseries=df,
+    )
