@@ -13,10 +13,8 @@ from numba import njit
 from . import params as P
 from .contact import select_mode, solve_contact
 from .gas import R_LAMINAR, critical_ratio
-from .pneumatics import cylinder_pressure_rate, gas_temperature, internal_energy
-from .pneumatics import tank_pressure_rate
-from .transmission import cable_tension, piston_position, piston_speed
-from .transmission import shuttle_travel_at_stroke_end
+from .pneumatics import cylinder_pressure_rate, gas_temperature, internal_energy, tank_pressure_rate
+from .transmission import cable_tension, piston_position, piston_speed, shuttle_travel_at_stroke_end
 from .valve import valve_flow
 
 # events (model.md section 7): index into the event-function vector

@@ -25,9 +25,9 @@ from .dynamics import (
     EV_CONTACT_A,
     EV_CONTACT_B,
     EV_DECELERATION,
+    EV_MODE_RESELECT,
     EV_RAIL_END,
     EV_STICK,
-    EV_MODE_RESELECT,
     EV_STROKE_END,
     N_EVENTS,
     evaluate,
@@ -245,64 +245,70 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end):
     fsal = 7 if method == METHOD_DOPRI5 else 4
 
     while status < 0:
+        if n_out + 2 >= T_out.shape[0]:  # room for a step and an event point
+            cap = 2 * T_out.shape[0]
+            T_out = _grow(T_out, cap)
+            Y_out = _grow(Y_out, cap)
+            stage_out = _grow(stage_out, cap)
+            mode_out = _grow(mode_out, cap)
         if n_acc + n_rej >= max_steps:
             status = ST_MAX_STEPS
             break
         if t >= t_max * (1.0 - 1e-15):
             status = ST_T_END if allow_t_end else ST_NO_SEPARATION
             break
-        h_try = min(h, t_max - t)
-        err = step(method, t, y, f0, h_try, p, stage, mode, K, y1, aux, rtol, atol)
-        nfev += fsal - 1
-        ok = _state_ok(y1)
-        if method == METHOD_DOPRI5:
-            if not ok or not math.isfinite(err) or err > 1.0:
-                n_rej += 1
-                if ok and math.isfinite(err):
-                    h = h_try * max(0.2, 0.9 * err ** -0.2)
-                else:
-                    h = 0.25 * h_try
-                if h < 1e-14 * max(1.0, t):
-                    status = ST_STEP_UNDERFLOW
-                continue
-        elif not ok:
-            status = ST_NON_FINITE if not math.isfinite(y1[0] + y1[1] + y1[2] + y1[3]) else ST_GAS_STATE
-            break
-        evaluate(t + h_try, y1, p, stage, mode, f1, aux)
-        nfev += 1
-        event_functions(t + h_try, y1, p, stage, aux, g1)
-
-        # the earliest event in this step, if any
+        # already past breakaway when a step starts (e.g. the inlet jet's
+        # force at t = 0 exceeds static friction): break away at once
         ev = -1
-        s_ev = h_try
-        for i in range(N_EVENTS):
-            # fires when g falls from > 0 to <= 0; breakaway also from exactly 0
-            # (a frictionless level shuttle breaks away at the first pull)
-            if (g0[i] > 0.0 and g1[i] <= 0.0) or (i == EV_BREAKAWAY and g0[i] == 0.0 and g1[i] < 0.0):
-                s = _locate(
-                    method, t, y, f0, h_try, i, g0[i], g1[i], p, stage, mode, K, aux, rtol, atol
-                )
-                nfev += 40  # an upper estimate of the location cost
-                if s < s_ev or ev < 0:
-                    ev = i
-                    s_ev = s
-        if ev >= 0 and s_ev < h_try:
-            step(method, t, y, f0, s_ev, p, stage, mode, K, y1, aux, rtol, atol)
-            h_try = s_ev
-        t = t + h_try
-        y[:] = y1
-        n_acc += 1
-        if n_out + 2 >= T_out.shape[0]:
-            cap = 2 * T_out.shape[0]
-            T_out = _grow(T_out, cap)
-            Y_out = _grow(Y_out, cap)
-            stage_out = _grow(stage_out, cap)
-            mode_out = _grow(mode_out, cap)
-        T_out[n_out] = t
-        Y_out[n_out] = y
-        stage_out[n_out] = stage
-        mode_out[n_out] = mode
-        n_out += 1
+        if stage == P.STAGE_HELD and g0[EV_BREAKAWAY] < 0.0:
+            ev = EV_BREAKAWAY
+        else:
+            h_try = min(h, t_max - t)
+            err = step(method, t, y, f0, h_try, p, stage, mode, K, y1, aux, rtol, atol)
+            nfev += fsal - 1
+            ok = _state_ok(y1)
+            if method == METHOD_DOPRI5:
+                if not ok or not math.isfinite(err) or err > 1.0:
+                    n_rej += 1
+                    if ok and math.isfinite(err):
+                        h = h_try * max(0.2, 0.9 * err ** -0.2)
+                    else:
+                        h = 0.25 * h_try
+                    if h < 1e-14 * max(1.0, t):
+                        status = ST_STEP_UNDERFLOW
+                    continue
+            elif not ok:
+                finite = math.isfinite(y1[0] + y1[1] + y1[2] + y1[3])
+                status = ST_GAS_STATE if finite else ST_NON_FINITE
+                break
+            evaluate(t + h_try, y1, p, stage, mode, f1, aux)
+            nfev += 1
+            event_functions(t + h_try, y1, p, stage, aux, g1)
+
+            # the earliest event in this step, if any
+            s_ev = h_try
+            for i in range(N_EVENTS):
+                # fires when g falls from > 0 to <= 0; breakaway also from exactly 0
+                # (a frictionless level shuttle breaks away at the first pull)
+                falls = g0[i] > 0.0 and g1[i] <= 0.0
+                if falls or (i == EV_BREAKAWAY and g0[i] == 0.0 and g1[i] < 0.0):
+                    s = _locate(method, t, y, f0, h_try, i, g0[i], g1[i],
+                                p, stage, mode, K, aux, rtol, atol)
+                    nfev += 40  # an upper estimate of the location cost
+                    if s < s_ev or ev < 0:
+                        ev = i
+                        s_ev = s
+            if ev >= 0 and s_ev < h_try:
+                step(method, t, y, f0, s_ev, p, stage, mode, K, y1, aux, rtol, atol)
+                h_try = s_ev
+            t = t + h_try
+            y[:] = y1
+            n_acc += 1
+            T_out[n_out] = t
+            Y_out[n_out] = y
+            stage_out[n_out] = stage
+            mode_out[n_out] = mode
+            n_out += 1
 
         if ev >= 0:
             # state transition at the event (model.md sections 1 and 6)

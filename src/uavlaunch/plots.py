@@ -11,7 +11,7 @@ and returns the Figure.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from math import cos
 from pathlib import Path
 
@@ -39,12 +39,12 @@ def _scaled(df, column: str) -> np.ndarray:
 
 
 def _axes(axes, n: int, figsize) -> tuple[Figure, list]:
-    """The given Axes (one, or a sequence of ``n``) or ``n`` new stacked Axes
+    """The given Axes (``n`` of them) or ``n`` new stacked Axes
     sharing x in a new Figure."""
     if axes is None:
         fig = Figure(figsize=figsize, layout="constrained")
         axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-    axes = list(axes) if isinstance(axes, Sequence | np.ndarray) else [axes]
+    axes = list(np.ravel(axes))  # one Axes, a sequence or a subplots() array
     if len(axes) != n:
         raise ValueError(f"need {n} Axes, got {len(axes)}")
     return axes[0].figure, axes

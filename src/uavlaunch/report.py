@@ -21,7 +21,7 @@ def summary_rows(result) -> list[tuple[str, str]]:
     rows = [
         ("launcher", cfg.name or "(unnamed)"),
         ("payload mass", _fmt(cfg.payload.total_mass, unit="kg")),
-        ("tank pressure (initial)", f"{(cfg.tank_pressure_abs - cfg.environment.pressure) / BAR:.4g} bar gauge"),
+        ("tank pressure (initial)", f"{cfg.tank_pressure_gauge / BAR:.4g} bar gauge"),
         ("friction model", cfg.model.friction),
         ("launch velocity", _fmt(s.launch_velocity, unit="m/s")),
         ("separation", f"t = {_fmt(s.separation_time, unit='s')}, x = "
@@ -31,7 +31,8 @@ def summary_rows(result) -> list[tuple[str, str]]:
         ("peak acceleration", f"{s.peak_acceleration_g:.4g} g ({s.peak_acceleration:.4g} m/s^2)"),
         ("peak pull force", _fmt(s.peak_pull_force, unit="N")),
         ("max rail friction", _fmt(s.max_friction_force, unit="N")),
-        ("peak cylinder pressure", f"{(s.peak_cylinder_pressure - cfg.environment.pressure) / BAR:.4g} bar gauge"),
+        ("peak cylinder pressure",
+         f"{(s.peak_cylinder_pressure - cfg.environment.pressure) / BAR:.4g} bar gauge"),
         ("final tank pressure", f"{s.tank_pressure_final_gauge / BAR:.4g} bar gauge"),
         ("final cylinder pressure", f"{s.cylinder_pressure_final_gauge / BAR:.4g} bar gauge"),
         ("air used", _fmt(s.air_mass_used * 1e3, unit="g")),
@@ -44,6 +45,8 @@ def energy_rows(result) -> list[tuple[str, str]]:
     E0 = E.initial_total
     rows = [("initial (gas internal energy)", f"{E0 / 1e3:.5g} kJ")]
     for k, v in E.final.items():
+        if k == "inlet_jet_work" and v == 0.0:
+            continue  # option off
         rows.append((k.replace("_", " "), f"{v / 1e3:.5g} kJ ({100 * v / E0:.3g} %)"))
     rows.append(("audit residual", f"{E.residual:.3g} J ({E.relative_residual:.2e} of E0)"))
     return rows

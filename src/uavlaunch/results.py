@@ -241,13 +241,14 @@ def _jsonable(obj):
 
 def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
     events = [Event("valve-opens", 0.0, 0.0, 0.0, "valve starts to open (t = 0)")]
-    for code, t, y, mode, before in zip(ev_code, ev_t, ev_y, ev_mode, modes_before):
+    for code, t, y, mode, before in zip(ev_code, ev_t, ev_y, ev_mode, modes_before, strict=True):
         t, x, v = float(t), float(y[P.S_X]), float(y[P.S_V])
         code = int(code)
         if code == EV_VALVE_OPEN:
             events.append(Event("valve-open", t, x, v, "valve fully open (end of opening ramp)"))
         elif code == EV_BREAKAWAY:
-            events.append(Event("breakaway", t, x, v, "driving force exceeds maximum static friction"))
+            cause = "driving force exceeds maximum static friction"
+            events.append(Event("breakaway", t, x, v, cause))
         elif code in (EV_CONTACT_A, EV_CONTACT_B, EV_MODE_RESELECT):
             station = "A" if code == EV_CONTACT_A else "B"
             name = "contact-change"
@@ -299,7 +300,7 @@ def _energy_audit(p, y0, y1, E0, E1):
         "rail_friction": y1[P.S_WF],
         "atmosphere": y1[P.S_WA],
         "transmission_loss": y1[P.S_WL],
-        "inlet_jet_work": -y1[P.S_WJ],  # a source: enters E with a minus sign
+        "inlet_jet_work": 0.0 - y1[P.S_WJ],  # a source: enters E with a minus sign
     }
     final = {k_: float(v_) for k_, v_ in final.items()}
     initial = {k_: float(v_) for k_, v_ in initial.items()}
@@ -317,7 +318,9 @@ def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_
         {
             "time": T,
             "stage": pd.Categorical([STAGE_NAMES[int(s)] for s in stage], categories=STAGE_NAMES),
-            "contact_mode": pd.Categorical([MODE_NAMES[int(m)] for m in mode], categories=MODE_NAMES),
+            "contact_mode": pd.Categorical(
+                [MODE_NAMES[int(m)] for m in mode], categories=MODE_NAMES
+            ),
             "tank_pressure_abs": Y[:, P.S_PT],
             "tank_pressure_gauge": Y[:, P.S_PT] - P_atm,
             "tank_temperature": aux[:, P.AX_TT],

@@ -17,8 +17,15 @@ from . import params as P
 from .config import ConfigError, Launcher
 from .contact import MODE_NAMES
 from .dynamics import shuttle_mode
-from .integrators import METHOD_DOPRI5, METHOD_RK4, auxiliary_series, energy_series, integrate
-from .integrators import ST_SEPARATED, ST_T_END
+from .integrators import (
+    METHOD_DOPRI5,
+    METHOD_RK4,
+    ST_SEPARATED,
+    ST_T_END,
+    auxiliary_series,
+    energy_series,
+    integrate,
+)
 from .results import build_result
 
 

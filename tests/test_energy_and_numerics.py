@@ -1,0 +1,93 @@
+"""Energy audit (model.md section 8) and the agreement of the two
+integrators (section 7)."""
+
+import numpy as np
+import pytest
+
+from conftest import frictionless_level, with_payload
+from uavlaunch import simulate
+
+TIGHT = {"solver.rtol": 1e-9, "solver.atol": 1e-9}
+
+
+@pytest.mark.parametrize("mass", [10.0, 45.0])
+@pytest.mark.parametrize("friction", ["pull-coupled", "gravity-only"])
+def test_energy_audit_closes_on_reference_launcher(pl40, mass, friction):
+    launcher = with_payload(pl40, mass).replace_many({**TIGHT, "model.friction": friction})
+    r = simulate(launcher)
+    assert abs(r.summary.energy_audit_residual) < 1e-7
+    # the audit is an invariant along the whole run, not only at the end
+    E0 = r.energy.initial_total
+    assert np.max(np.abs(r.timeseries["energy_residual"])) < 1e-7 * E0
+    # and it is not trivially zero: energy really moved between stores
+    assert r.energy.final["payload_kinetic"] > 0.01 * E0
+    assert r.energy.final["rail_friction"] > 0
+
+
+def test_energy_audit_with_tackle_losses_and_inlet_momentum(pl40):
+    """Efficiency < 1 and the paper's jet-momentum force: both appear as
+    their own lines and the balance still closes."""
+    launcher = pl40.replace_many({
+        **TIGHT, "transmission.ratio": 2.0, "transmission.efficiency": 0.85,
+        "transmission.cable_angle": "5 deg", "model.inlet_momentum": True,
+        "cylinder.stroke": 1.0,
+    })
+    r = simulate(launcher)
+    assert abs(r.summary.energy_audit_residual) < 1e-7
+    assert r.energy.final["transmission_loss"] > 0
+    assert r.energy.final["inlet_jet_work"] < 0  # a source of energy
+    assert r.summary.separation_reason == "stroke-end"
+    # piston travel = shuttle travel cos(beta) / n at the end of stroke
+    assert r.summary.separation_position == pytest.approx(2.0 / np.cos(np.radians(5)), rel=1e-12)
+
+
+def test_energy_audit_on_verification_cases(pl40):
+    cases = [
+        frictionless_level(pl40, **{"tank.volume": 0.01, "valve.effective_area": 4e-3,
+                                    "shuttle.mass": 990.0, **TIGHT}),
+        pl40.replace_many({"valve.sonic_conductance": 1e-7, "valve.critical_ratio": 0.3,
+                           "valve.opening_time": "20 ms", **TIGHT}),
+    ]
+    for launcher in cases:
+        r = simulate(launcher)
+        assert abs(r.summary.energy_audit_residual) < 1e-7
+
+
+def test_energy_audit_detects_a_coarse_solution(pl40):
+    """The audit measures integration error: a loose tolerance shows a
+    larger residual than a tight one (so the check can fail)."""
+    loose = simulate(pl40.replace_many({"solver.rtol": 1e-3, "solver.atol": 1e-3}))
+    tight = simulate(pl40.replace_many(TIGHT))
+    assert abs(loose.summary.energy_audit_residual) > 100 * abs(tight.summary.energy_audit_residual)
+
+
+def test_rk4_converges_at_fourth_order_to_adaptive(pl40):
+    """Launch velocity of fixed-step RK4 against the adaptive solution at
+    rtol 1e-13 (whose own error, ~1e-11 m/s, is far below the RK4 errors
+    used here, 1e-9 to 1e-8 m/s). A 2 L dead volume keeps the cylinder's fast
+    time constant above RK4's stability limit for these steps; the
+    reference launcher itself is measured in benchmarks/rk4_convergence.py."""
+    launcher = pl40.replace("cylinder.dead_volume", 2e-3)
+    ref = simulate(launcher.replace_many({"solver.rtol": 1e-13, "solver.atol": 1e-13}))
+    dts = np.array([4e-4, 2e-4, 1e-4])
+    errors = []
+    for dt in dts:
+        r = simulate(launcher.replace_many({"solver.method": "rk4", "solver.dt": dt}))
+        assert r.summary.separation_reason == ref.summary.separation_reason
+        errors.append(abs(r.summary.launch_velocity - ref.summary.launch_velocity))
+    slope = np.polyfit(np.log(dts), np.log(errors), 1)[0]
+    assert 3.7 < slope < 4.5, (slope, errors)
+
+
+def test_adaptive_tolerance_controls_the_error(pl40):
+    ref = simulate(pl40.replace_many({"solver.rtol": 1e-13, "solver.atol": 1e-13})).summary
+    for rtol, bound in [(1e-6, 1e-4), (1e-9, 1e-7)]:
+        r = simulate(pl40.replace_many({"solver.rtol": rtol, "solver.atol": rtol})).summary
+        assert abs(r.launch_velocity / ref.launch_velocity - 1) < bound
+
+
+def test_results_are_reproducible(pl40):
+    a = simulate(pl40)
+    b = simulate(pl40)
+    assert a.summary == b.summary
+    assert a.timeseries.equals(b.timeseries)
