@@ -505,6 +505,11 @@ class Solver(_Section):
     dt: quantity("s", "time step (rk4)", gt=0) = 1e-5
     t_max: quantity("s", "end time if no separation happens before", gt=0) = 5.0
     max_steps: int = Field(default=2_000_000, gt=0, description="step limit")
+    max_energy_residual: quantity(
+        "", "a run whose energy audit residual |E(end) - E(0)| / E(0) exceeds this "
+        "is reported as failed (model.md section 8): the integration was too coarse",
+        gt=0, le=1,
+    ) = 1e-4
 
 
 class Launcher(_Section):

@@ -260,7 +260,8 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
             )
             events.append(Event(name, t, x, v, cause))
         elif code in (EV_FLOW_REGIME, EV_FLOW_REGIME + 1):
-            unchoked = code == EV_FLOW_REGIME
+            # g = q - q_crit falls through zero: the ratio drops below critical
+            unchoked = code == EV_FLOW_REGIME + 1
             events.append(Event(
                 "valve-unchoked" if unchoked else "valve-choked", t, x, v,
                 "valve flow becomes subsonic" if unchoked else "valve flow becomes choked",
@@ -268,7 +269,7 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
         elif code in (EV_FLOW_REGIME + 4, EV_FLOW_REGIME + 5):
             events.append(Event(
                 "flow-reversal", t, x, v,
-                "cylinder pressure " + ("exceeds" if code == EV_FLOW_REGIME + 4 else "falls below")
+                "cylinder pressure " + ("falls below" if code == EV_FLOW_REGIME + 4 else "exceeds")
                 + " tank pressure: the valve flow reverses",
             ))
         elif code == EV_STICK:

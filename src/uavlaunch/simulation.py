@@ -102,7 +102,7 @@ def check_geometry(p: np.ndarray) -> None:
     """Reject a shuttle that cannot rest on, or be pulled along, the rail
     (before any simulation runs)."""
     M, x_cg = p[P.MASS], p[P.X_CG]
-    if shuttle_mode(p, 0, p[P.MU_S], 0.0) != 0:
+    if shuttle_mode(p, 0, 0.0, 0.0) != 0:  # statics of the weight alone
         raise ConfigError(
             [
                 (
@@ -147,6 +147,15 @@ _STATUS_TEXT = {
 STAGE_NAMES = ("held", "sliding", "separated")
 
 
+def _state_dict(y) -> dict[str, float]:
+    return {
+        "tank_pressure_abs": float(y[P.S_PT]),
+        "cylinder_pressure_abs": float(y[P.S_PC]),
+        "shuttle_position": float(y[P.S_X]),
+        "shuttle_velocity": float(y[P.S_V]),
+    }
+
+
 def simulate(launcher: Launcher, *, t_end: float | None = None):
     """Simulate one launch and return a :class:`~uavlaunch.results.LaunchResult`.
 
@@ -177,19 +186,21 @@ def simulate(launcher: Launcher, *, t_end: float | None = None):
     wall = time.perf_counter() - wall
     T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, n_acc, n_rej, nfev = out
     if status not in (ST_SEPARATED, ST_T_END):
-        state = {
-            "tank_pressure_abs": Y[-1, P.S_PT],
-            "cylinder_pressure_abs": Y[-1, P.S_PC],
-            "shuttle_position": Y[-1, P.S_X],
-            "shuttle_velocity": Y[-1, P.S_V],
-        }
         raise SimulationError(
             _STATUS_TEXT.get(int(status), f"integration failed (status {status})")
             + f"; contact mode {MODE_NAMES[int(mode[-1])]}",
-            float(T[-1]), STAGE_NAMES[int(stage[-1])], state,
+            float(T[-1]), STAGE_NAMES[int(stage[-1])], _state_dict(Y[-1]),
         )
     aux = auxiliary_series(p, T, Y, stage, mode)
     energy = energy_series(p, Y)
+    residual = abs(energy[-1] - energy[0]) / energy[0]
+    if not residual <= s.max_energy_residual:
+        raise SimulationError(
+            f"energy audit failed: |E(end) - E(0)| = {residual:.3g} of E(0) exceeds "
+            f"solver.max_energy_residual = {s.max_energy_residual:.3g}; the integration is "
+            "too coarse (reduce solver.dt for rk4 or solver.rtol for adaptive)",
+            float(T[-1]), STAGE_NAMES[int(stage[-1])], _state_dict(Y[-1]),
+        )
     stats = {
         "method": s.method,
         "steps": int(n_acc),
