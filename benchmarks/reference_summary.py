@@ -27,10 +27,10 @@ def main():
                 {"model.friction": friction, "solver.rtol": 1e-9, "solver.atol": 1e-9})
             s = simulate(launcher).summary
             err = 100 * (s.launch_velocity / PUBLISHED[mass] - 1)
-            lift = f"{s.wheel_lift_time * 1e3:9.4f}" if s.wheel_lift_time is not None else "     none"
+            lift = "none" if s.wheel_lift_time is None else f"{s.wheel_lift_time * 1e3:.4f}"
             print(f"{mass:8.0f} {friction:>13} {s.launch_velocity:9.3f} {PUBLISHED[mass]:9.1f} "
                   f"{err:7.2f} {s.separation_reason:>10} {s.separation_time:7.4f} "
-                  f"{s.breakaway_time * 1e3:9.4f} {lift} {s.peak_acceleration_g:7.2f} "
+                  f"{s.breakaway_time * 1e3:9.4f} {lift:>9} {s.peak_acceleration_g:7.2f} "
                   f"{s.peak_pull_force / 1e3:7.3f} {s.max_friction_force:8.1f} "
                   f"{s.tank_pressure_final_gauge / 1e5:7.3f} "
                   f"{s.cylinder_pressure_final_gauge / 1e5:7.3f} {s.air_mass_used * 1e3:6.1f} "
