@@ -12,6 +12,7 @@ from uavlaunch.gas import (
     critical_ratio,
     iso6358_mass_flow,
     jet_speed,
+    nozzle_constants,
     nozzle_mass_flow,
 )
 from uavlaunch.valve import opening_fraction, valve_flow
@@ -60,6 +61,7 @@ def test_iso6358_choked_and_subsonic():
 def valve_params(kind=0.0):
     p = np.zeros(P.N_PARAMS)
     p[P.K], p[P.R] = K, R
+    _, p[P.B_CRIT], p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL] = nozzle_constants(K, R)
     p[P.VALVE_KIND] = kind
     p[P.S_VALVE] = 1e-4
     p[P.C_VALVE], p[P.B_VALVE], p[P.M_VALVE] = 2e-8, 0.3, 0.5

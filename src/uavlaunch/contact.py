@@ -32,7 +32,20 @@ def _det3(a11, a12, a13, a21, a22, a23, a31, a32, a33):
 
 @njit(cache=True)
 def solve_contact(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta):
-    """Acceleration and normal forces of the shuttle in one contact mode.
+    """:func:`solve_contact_cs` with the cable angle beta and the rail angle
+    theta given in rad."""
+    return solve_contact_cs(
+        mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, math.cos(beta), math.sin(beta),
+        x_F, y_F, g, math.cos(theta), math.sin(theta),
+    )
+
+
+@njit(cache=True)
+def solve_contact_cs(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, cb, sb, x_F, y_F, g,
+                     ct, st):
+    """Acceleration and normal forces of the shuttle in one contact mode
+    (cb, sb, ct, st: cosine and sine of the cable angle beta and the rail
+    angle theta).
 
     Solves the 3 x 3 system of model.md section 6 for (a, N_A, N_B):
         x-force:  M a + mu (N_A + N_B)         = T cos(beta) - M g sin(theta)
@@ -51,13 +64,11 @@ def solve_contact(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y
     n2 = station_side(mode, 1)
     y1 = -r * n1  # contact point height: -r on the lower rail, +r on the upper
     y2 = -r * n2
-    cb = math.cos(beta)
-    sb = math.sin(beta)
-    bx = T * cb - M * g * math.sin(theta)
-    by = T * sb + M * g * math.cos(theta)
-    bm = x_F * T * sb + y_F * T * cb + M * g * (x_cg * math.cos(theta) - y_cg * math.sin(theta))
+    bx = T * cb - M * g * st
+    by = T * sb + M * g * ct
+    bm = x_F * T * sb + y_F * T * cb + M * g * (x_cg * ct - y_cg * st)
     if gravity_only:
-        F = mu * M * g * math.cos(theta)
+        F = mu * M * g * ct
         a = (bx - F) / M
         # station A sits at x = 0, so the moment balance gives N_B directly
         N2 = (bm - M * y_cg * a - r * F) / (x_B * n2)

@@ -6,15 +6,19 @@ Every integrator, the event functions and the time-series post-processing
 call it, so no equation exists twice.
 """
 
-import math
 
 from numba import njit
 
 from . import params as P
-from .contact import select_mode, solve_contact
+from .contact import select_mode, solve_contact_cs
 from .gas import R_LAMINAR, critical_ratio
 from .pneumatics import cylinder_pressure_rate, gas_temperature, internal_energy, tank_pressure_rate
-from .transmission import cable_tension, piston_position, piston_speed, shuttle_travel_at_stroke_end
+from .transmission import (
+    cable_tension,
+    piston_position,
+    piston_speed,
+    shuttle_travel_at_stroke_end,
+)
 from .valve import valve_flow
 
 # events (model.md section 7): index into the event-function vector
@@ -40,9 +44,10 @@ EV_MODE_RESELECT = N_EVENTS
 @njit(cache=True)
 def shuttle_contact(p, mode, mu, T):
     """solve_contact for this launcher's geometry at cable tension T [N]."""
-    return solve_contact(
+    return solve_contact_cs(
         mode, mu, p[P.FRICTION_MODEL] == 1.0, p[P.MASS], p[P.X_CG], p[P.Y_CG], p[P.X_B],
-        p[P.R_WHEEL], T, p[P.BETA], p[P.X_F], p[P.Y_F], p[P.G], p[P.THETA],
+        p[P.R_WHEEL], T, p[P.COS_BETA], p[P.SIN_BETA], p[P.X_F], p[P.Y_F], p[P.G],
+        p[P.COS_THETA], p[P.SIN_THETA],
     )
 
 
@@ -63,7 +68,6 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     V_t = p[P.V_T]
     A_p = p[P.A_P]
     n = p[P.RATIO]
-    beta = p[P.BETA]
     eta = p[P.ETA]
     P_t = y[P.S_PT]
     P_c = y[P.S_PC]
@@ -71,7 +75,7 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     v = y[P.S_V]
 
     # gas (sections 2-4)
-    x_p = piston_position(x, n, beta)
+    x_p = piston_position(x, n, p[P.COS_BETA])
     V_c = p[P.V_0] + A_p * x_p
     T_t = gas_temperature(P_t, V_t, y[P.S_MT], R)
     T_c = gas_temperature(P_c, V_c, y[P.S_MC], R)
@@ -81,23 +85,25 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     # piston and cable (sections 4, 5); the paper's inlet-momentum option
     F_jet = 0.0
     if p[P.INLET_MOMENTUM] != 0.0 and mdot > 0.0:
-        F_jet = mdot * v_jet * math.cos(p[P.PHI_INLET])
+        F_jet = mdot * v_jet * p[P.COS_PHI]
     F_p = (P_c - p[P.P_ATM]) * A_p + F_jet
     T = cable_tension(F_p, n, eta)
 
     # shuttle on the rail (section 6)
-    a_s, N1, N2, F1, F2 = shuttle_contact(p, mode, p[P.MU_S], T)
     if stage == P.STAGE_SLIDING:
         a, N1, N2, F1, F2 = shuttle_contact(p, mode, p[P.MU_K], T)
-        v_p = piston_speed(v, n, beta)
+        a_s = a
+        v_p = piston_speed(v, n, p[P.COS_BETA])
         dx = v
     else:
-        # held: the friction carries what the pull exceeds of the slope force
-        # (the rear stop takes the rest), shared in proportion to the normals
+        # held: impending slip with mu_s decides breakaway; the friction
+        # carries what the pull exceeds of the slope force (the rear stop
+        # takes the rest), shared in proportion to the normals
+        a_s, N1, N2, F1, F2 = shuttle_contact(p, mode, p[P.MU_S], T)
         a = 0.0
         v_p = 0.0
         dx = 0.0
-        need = max(0.0, T * math.cos(beta) - p[P.MASS] * p[P.G] * math.sin(p[P.THETA]))
+        need = max(0.0, T * p[P.COS_BETA] - p[P.MASS] * p[P.G] * p[P.SIN_THETA])
         total = N1 + N2
         F1 = need * N1 / total if total > 0.0 else 0.5 * need
         F2 = need - F1
@@ -138,13 +144,13 @@ def evaluate(t, y, p, stage, mode, dy, aux):
 def free_acceleration(p):
     """Acceleration of the free payload along the rail [m/s^2] (section 6):
     a_free = -g sin(theta) (no thrust or drag in the paper model)."""
-    return -p[P.G] * math.sin(p[P.THETA])
+    return -p[P.G] * p[P.SIN_THETA]
 
 
 @njit(cache=True)
 def travel_limits(p):
     """(shuttle travel at the piston's end of stroke, travel at the rail end) [m]."""
-    return shuttle_travel_at_stroke_end(p[P.STROKE], p[P.RATIO], p[P.BETA]), p[P.X_RAIL]
+    return shuttle_travel_at_stroke_end(p[P.STROKE], p[P.RATIO], p[P.COS_BETA]), p[P.X_RAIL]
 
 
 @njit(cache=True)
@@ -191,13 +197,13 @@ def total_energy(y, p):
     constant along every exact solution."""
     k = p[P.K]
     x = y[P.S_X]
-    V_c = p[P.V_0] + p[P.A_P] * piston_position(x, p[P.RATIO], p[P.BETA])
+    V_c = p[P.V_0] + p[P.A_P] * piston_position(x, p[P.RATIO], p[P.COS_BETA])
     M = p[P.MASS]
     return (
         internal_energy(y[P.S_PT], p[P.V_T], k)
         + internal_energy(y[P.S_PC], V_c, k)
         + 0.5 * M * y[P.S_V] ** 2
-        + M * p[P.G] * x * math.sin(p[P.THETA])
+        + M * p[P.G] * x * p[P.SIN_THETA]
         + y[P.S_WF]
         + y[P.S_WA]
         + y[P.S_WL]

@@ -2,6 +2,10 @@
 
 Pure functions, compiled by numba, shared by every integrator. Pressures are
 absolute [Pa], temperatures [K], areas [m^2], mass flows [kg/s].
+
+Each flow law exists once, in a form that takes its gas constants
+precomputed (``nozzle_constants``) so the hot path does no repeated powers;
+the plain forms (``nozzle_mass_flow``, ``iso6358_mass_flow``) wrap it.
 """
 
 import math
@@ -25,64 +29,89 @@ def critical_ratio(k):
 
 
 @njit(cache=True)
-def _nozzle_flux(r, k, R, T_u):
-    """Isentropic nozzle mass flux per unit area and upstream pressure [s/m].
+def nozzle_constants(k, R):
+    """Constants of the isentropic nozzle law for gas (k, R):
+    (1/k, B, choked coefficient sqrt(k/R) (2/(k+1))^((k+1)/(2(k-1))),
+    subsonic coefficient sqrt(2k/((k-1)R)), tail coefficient = the subsonic
+    flux at R_LAMINAR x sqrt(T_u) / (1 - R_LAMINAR))."""
+    inv_k = 1.0 / k
+    c_choked = math.sqrt(k / R) * (2.0 / (k + 1.0)) ** ((k + 1.0) / (2.0 * (k - 1.0)))
+    c_sub = math.sqrt(2.0 * k / ((k - 1.0) * R))
+    r1k = R_LAMINAR**inv_k
+    c_tail = c_sub * math.sqrt(r1k * r1k - R_LAMINAR * r1k) / (1.0 - R_LAMINAR)
+    return inv_k, critical_ratio(k), c_choked, c_sub, c_tail
 
-    choked (r <= B): sqrt(k/(R T_u)) (2/(k+1))^((k+1)/(2(k-1)))
-    subsonic:        sqrt(2k/((k-1) R T_u) (r^(2/k) - r^((k+1)/k)))
+
+@njit(cache=True)
+def nozzle_flow(S, p_u, T_u, p_d, inv_k, B, c_choked, c_sub, c_tail):
+    """Isentropic nozzle, effective area S = Cd*A [m^2] (model.md section 2):
+
+    choked (r <= B): mdot = S p_u sqrt(k/(R T_u)) (2/(k+1))^((k+1)/(2(k-1)))
+    subsonic:        mdot = S p_u sqrt(2k/((k-1) R T_u) (r^(2/k) - r^((k+1)/k)))
+    r > R_LAMINAR:   linear in (1 - r) to zero at r = 1, continuous at R_LAMINAR
+
+    with r = p_d / p_u <= 1 and the constants of :func:`nozzle_constants`.
+    Returns (mdot [kg/s], choked, r^(1/k)).
     """
-    if r <= critical_ratio(k):
-        return math.sqrt(k / (R * T_u)) * (2.0 / (k + 1.0)) ** ((k + 1.0) / (2.0 * (k - 1.0)))
-    return math.sqrt(
-        2.0 * k / ((k - 1.0) * R * T_u) * (r ** (2.0 / k) - r ** ((k + 1.0) / k))
-    )
+    r = p_d / p_u
+    r1k = r**inv_k
+    root_T = math.sqrt(T_u)
+    if r <= B:
+        return S * p_u * c_choked / root_T, True, r1k
+    if r > R_LAMINAR:
+        return S * p_u * c_tail * (1.0 - r) / root_T, False, r1k
+    return S * p_u * c_sub * math.sqrt(r1k * r1k - r * r1k) / root_T, False, r1k
 
 
 @njit(cache=True)
 def nozzle_mass_flow(S, p_u, T_u, p_d, k, R):
-    """Mass flow through an isentropic nozzle of effective area S = Cd*A [kg/s].
+    """Mass flow through an isentropic nozzle of effective area S = Cd*A.
 
     Parameters: S [m^2]; p_u, T_u upstream stagnation pressure [Pa] and
     temperature [K]; p_d downstream pressure [Pa] (p_d <= p_u); k [-]; R [J/(kg K)].
     Returns (mdot [kg/s], choked [bool]).
     """
-    r = p_d / p_u
-    if r > R_LAMINAR:
-        # linear tail through zero at r = 1, continuous at R_LAMINAR
-        flux = _nozzle_flux(R_LAMINAR, k, R, T_u) * (1.0 - r) / (1.0 - R_LAMINAR)
-        return S * p_u * flux, False
-    return S * p_u * _nozzle_flux(r, k, R, T_u), r <= critical_ratio(k)
+    inv_k, B, c_choked, c_sub, c_tail = nozzle_constants(k, R)
+    mdot, choked, _ = nozzle_flow(S, p_u, T_u, p_d, inv_k, B, c_choked, c_sub, c_tail)
+    return mdot, choked
 
 
 @njit(cache=True)
-def _iso6358_factor(r, b, m):
+def iso6358_factor(r, b, m):
+    """Subsonic reduction (1 - ((r-b)/(1-b))^2)^m of ISO 6358 (1 when choked),
+    continued linearly to zero above R_LAMINAR."""
     if r <= b:
         return 1.0
+    if r > R_LAMINAR:
+        return iso6358_factor(R_LAMINAR, b, m) * (1.0 - r) / (1.0 - R_LAMINAR)
     return (1.0 - ((r - b) / (1.0 - b)) ** 2) ** m
 
 
 @njit(cache=True)
 def iso6358_mass_flow(C, b, m, p_u, T_u, p_d):
     """ISO 6358 mass flow [kg/s] from sonic conductance C [m^3/(s Pa)],
-    critical ratio b [-] and subsonic index m [-].
+    critical ratio b [-] and subsonic index m [-]:
 
     choked (r <= b): C rho_0 p_u sqrt(T_0/T_u)
     subsonic:        C rho_0 p_u sqrt(T_0/T_u) (1 - ((r-b)/(1-b))^2)^m
     Returns (mdot, choked).
     """
     r = p_d / p_u
-    base = C * RHO_REF * p_u * math.sqrt(T_REF / T_u)
-    if r > R_LAMINAR:
-        return base * _iso6358_factor(R_LAMINAR, b, m) * (1.0 - r) / (1.0 - R_LAMINAR), False
-    return base * _iso6358_factor(r, b, m), r <= b
+    return C * RHO_REF * p_u * math.sqrt(T_REF / T_u) * iso6358_factor(r, b, m), r <= b
+
+
+@njit(cache=True)
+def jet_speed_from(r1k, r, T_u, k, R, choked):
+    """Jet speed at the valve throat [m/s] from the upstream stagnation
+    temperature (model.md section 4): choked sqrt(2kRT_u/(k+1)), subsonic
+    sqrt(2 cp T_u (1 - r^((k-1)/k))), with r1k = r^(1/k) given."""
+    if choked:
+        return math.sqrt(2.0 * k * R * T_u / (k + 1.0))
+    cp = k * R / (k - 1.0)
+    return math.sqrt(max(0.0, 2.0 * cp * T_u * (1.0 - r / r1k))) if r > 0.0 else 0.0
 
 
 @njit(cache=True)
 def jet_speed(r, T_u, k, R, choked):
-    """Jet speed at the valve throat [m/s] from the upstream stagnation
-    temperature (model.md section 4): choked sqrt(2kRT_u/(k+1)), subsonic
-    sqrt(2 cp T_u (1 - r^((k-1)/k)))."""
-    if choked:
-        return math.sqrt(2.0 * k * R * T_u / (k + 1.0))
-    cp = k * R / (k - 1.0)
-    return math.sqrt(max(0.0, 2.0 * cp * T_u * (1.0 - r ** ((k - 1.0) / k))))
+    """Jet speed at the valve throat [m/s] for pressure ratio r (see jet_speed_from)."""
+    return jet_speed_from(r ** (1.0 / k), r, T_u, k, R, choked)

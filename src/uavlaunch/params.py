@@ -54,7 +54,19 @@ SCALE_X = 37     # position [m]
 SCALE_V = 38     # velocity [m/s]
 SCALE_E = 39     # energy [J]
 
-N_PARAMS = 40
+# derived constants, precomputed so the compiled hot path does no trigonometry
+# or repeated powers (filled by simulation.pack from the fields above)
+COS_BETA = 40
+SIN_BETA = 41
+COS_THETA = 42
+SIN_THETA = 43
+COS_PHI = 44
+B_CRIT = 45      # nozzle critical pressure ratio (2/(k+1))^(k/(k-1))
+C_CHOKED = 46    # gas.nozzle_constants
+C_SUB = 47
+C_TAIL = 48
+
+N_PARAMS = 49
 
 # state vector layout (section 7, plus the energy-audit integrals of section 8)
 S_MT = 0     # tank gas mass [kg]

@@ -32,6 +32,7 @@ from .dynamics import (
     EV_VALVE_OPEN,
 )
 from .pneumatics import internal_energy
+from .transmission import piston_position
 
 SEPARATION_REASONS = {
     EV_STROKE_END: "stroke-end",
@@ -286,7 +287,7 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
 
 def _energy_audit(p, y0, y1, E0, E1):
     k, M, m_pay = p[P.K], p[P.MASS], p[P.M_PAYLOAD]
-    V_c1 = p[P.V_0] + p[P.A_P] * y1[P.S_X] * math.cos(p[P.BETA]) / p[P.RATIO]
+    V_c1 = p[P.V_0] + p[P.A_P] * piston_position(y1[P.S_X], p[P.RATIO], p[P.COS_BETA])
     initial = {
         "tank_gas": internal_energy(y0[P.S_PT], p[P.V_T], k),
         "cylinder_gas": internal_energy(y0[P.S_PC], p[P.V_0], k),
@@ -297,7 +298,7 @@ def _energy_audit(p, y0, y1, E0, E1):
         "cylinder_gas": internal_energy(y1[P.S_PC], V_c1, k),
         "payload_kinetic": 0.5 * m_pay * v**2,
         "shuttle_kinetic": 0.5 * (M - m_pay) * v**2,
-        "potential": M * p[P.G] * y1[P.S_X] * math.sin(p[P.THETA]),
+        "potential": M * p[P.G] * y1[P.S_X] * p[P.SIN_THETA],
         "rail_friction": y1[P.S_WF],
         "atmosphere": y1[P.S_WA],
         "transmission_loss": y1[P.S_WL],

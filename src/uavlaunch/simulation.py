@@ -17,6 +17,7 @@ from . import params as P
 from .config import ConfigError, Launcher
 from .contact import MODE_NAMES
 from .dynamics import shuttle_mode
+from .gas import nozzle_constants
 from .integrators import (
     METHOD_DOPRI5,
     METHOD_RK4,
@@ -88,6 +89,13 @@ def pack(launcher: Launcher) -> np.ndarray:
     p[P.FRICTION_MODEL] = 1.0 if opt.friction == "gravity-only" else 0.0
     p[P.INLET_MOMENTUM] = 1.0 if opt.inlet_momentum else 0.0
     p[P.PHI_INLET] = opt.inlet_angle
+    # derived constants for the compiled hot path
+    p[P.COS_BETA], p[P.SIN_BETA] = math.cos(tr.cable_angle), math.sin(tr.cable_angle)
+    p[P.COS_THETA], p[P.SIN_THETA] = math.cos(rail.angle), math.sin(rail.angle)
+    p[P.COS_PHI] = math.cos(opt.inlet_angle)
+    _, p[P.B_CRIT], p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL] = nozzle_constants(
+        env.heat_capacity_ratio, env.gas_constant
+    )
     # nominal sizes for error control (section 7)
     p[P.SCALE_M] = p[P.P_T0] * tank.volume / (env.gas_constant * p[P.T_T0])
     p[P.SCALE_P] = p[P.P_T0]

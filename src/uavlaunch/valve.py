@@ -7,7 +7,7 @@ properties, so reverse flow is handled; the flow area follows the opening law.
 from numba import njit
 
 from . import params as P
-from .gas import iso6358_mass_flow, jet_speed, nozzle_mass_flow
+from .gas import iso6358_mass_flow, jet_speed_from, nozzle_flow
 
 
 @njit(cache=True)
@@ -34,12 +34,17 @@ def valve_flow(t, p, P_t, T_t, P_c, T_c):
     else:
         p_u, T_u, p_d, sign = P_c, T_c, P_t, -1.0
     k = p[P.K]
-    R = p[P.R]
     if p[P.VALVE_KIND] == 0.0:
-        mdot, choked = nozzle_mass_flow(frac * p[P.S_VALVE], p_u, T_u, p_d, k, R)
+        mdot, choked, r1k = nozzle_flow(
+            frac * p[P.S_VALVE], p_u, T_u, p_d, 1.0 / k, p[P.B_CRIT], p[P.C_CHOKED],
+            p[P.C_SUB], p[P.C_TAIL],
+        )
     else:
         mdot, choked = iso6358_mass_flow(
             frac * p[P.C_VALVE], p[P.B_VALVE], p[P.M_VALVE], p_u, T_u, p_d
         )
-    v_jet = jet_speed(p_d / p_u, T_u, k, R, choked)
+        r1k = (p_d / p_u) ** (1.0 / k) if p[P.INLET_MOMENTUM] != 0.0 else 1.0
+    v_jet = 0.0
+    if p[P.INLET_MOMENTUM] != 0.0:
+        v_jet = jet_speed_from(r1k, p_d / p_u, T_u, k, p[P.R], choked)
     return sign * mdot, choked, v_jet, frac
