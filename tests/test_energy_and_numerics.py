@@ -37,8 +37,9 @@ def test_energy_audit_with_tackle_losses_and_inlet_momentum(pl40):
     assert r.energy.final["transmission_loss"] > 0
     assert r.energy.final["inlet_jet_work"] < 0  # a source of energy
     assert r.summary.separation_reason == "stroke-end"
-    # piston travel = shuttle travel cos(beta) / n at the end of stroke
-    assert r.summary.separation_position == pytest.approx(2.0 / np.cos(np.radians(5)), rel=1e-12)
+    # piston travel = shuttle travel cos(beta) / n at the end of stroke; events
+    # are located to 1e-10 of their natural size (here the travel)
+    assert r.summary.separation_position == pytest.approx(2.0 / np.cos(np.radians(5)), rel=1e-9)
 
 
 def test_energy_audit_on_verification_cases(pl40):
@@ -56,7 +57,7 @@ def test_energy_audit_on_verification_cases(pl40):
 def test_energy_audit_detects_a_coarse_solution(pl40):
     """The audit measures integration error: a loose tolerance shows a
     larger residual than a tight one (so the check can fail)."""
-    loose = simulate(pl40.replace_many({"solver.rtol": 1e-3, "solver.atol": 1e-3}))
+    loose = simulate(pl40.replace_many({"solver.rtol": 1e-4, "solver.atol": 1e-4}))
     tight = simulate(pl40.replace_many(TIGHT))
     assert abs(loose.summary.energy_audit_residual) > 100 * abs(tight.summary.energy_audit_residual)
 

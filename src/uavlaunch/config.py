@@ -495,8 +495,11 @@ class ModelOptions(_Section):
 class Solver(_Section):
     """Time integration (model.md section 7)."""
 
-    method: Literal["adaptive", "rk4"] = Field(
-        default="adaptive", description="adaptive Dormand-Prince 5(4) or fixed-step RK4"
+    method: Literal["rodas4", "adaptive", "dopri5", "rk4"] = Field(
+        default="rodas4",
+        description="rodas4: adaptive Rosenbrock, stiff, the default engine ('adaptive' is "
+        "the same); dopri5: adaptive explicit Dormand-Prince 5(4), the reference path for "
+        "cross-checking; rk4: fixed-step classical Runge-Kutta (the paper's method)",
     )
     rtol: quantity("", "relative tolerance (adaptive)", ge=1e-14, le=1e-2) = 1e-8
     atol: quantity(

@@ -191,6 +191,23 @@ def event_functions(t, y, p, stage, aux, g):
 
 
 @njit(cache=True)
+def event_scale(p, ev):
+    """Natural size of event function ``ev``: an event is located once its
+    function is within 1e-10 of this of zero."""
+    if ev == EV_VALVE_OPEN:
+        return max(p[P.T_OPEN], 1e-3)
+    if ev == EV_CONTACT_A or ev == EV_CONTACT_B:
+        return p[P.MASS] * p[P.G] + 1.0
+    if ev == EV_BREAKAWAY or ev == EV_DECELERATION:
+        return p[P.G] + 1.0
+    if ev == EV_STICK:
+        return p[P.SCALE_V]
+    if ev == EV_STROKE_END or ev == EV_RAIL_END:
+        return p[P.SCALE_X]
+    return 1.0  # flow-regime boundaries: pressure ratios
+
+
+@njit(cache=True)
 def total_energy(y, p):
     """E of model.md section 8: gas internal energy + kinetic + potential +
     friction, atmosphere and transmission work - inlet-jet work [J]. It is

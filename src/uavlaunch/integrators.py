@@ -1,16 +1,22 @@
 """Time integration with event location (model.md section 7).
 
-Two one-step methods share one driver:
+Three one-step methods share one driver:
 
 * ``METHOD_RK4``: fixed-step classical Runge-Kutta (the paper's method);
-* ``METHOD_DOPRI5``: adaptive Dormand-Prince 5(4) with error control.
+* ``METHOD_DOPRI5``: adaptive Dormand-Prince 5(4), the explicit reference;
+* ``METHOD_RODAS4``: adaptive Rosenbrock Rodas4 for the stiff phases (the
+  default engine).
 
 Every non-smooth change (valve fully open, breakaway, contact-mode switch,
-stick, separation, end of stroke, end of rail) is an event function of
-:mod:`uavlaunch.dynamics`. An event is located by root finding on the step
-size: the function g(step(y_n, s)) is solved for s with the Illinois method,
-so the located state is exactly a step of the method itself and keeps its
-order. Integration restarts cleanly from the event.
+stick, separation, end of stroke, end of rail, flow-regime boundaries) is an
+event function of :mod:`uavlaunch.dynamics`. An event is located by root
+finding on the step size: g(step(y_n, s)) is solved for s with the Illinois
+method, so the located state is exactly a step of the method itself and
+keeps its order (Rodas4 first finds a close guess on its dense output, so
+only a few trial steps are needed). Integration restarts at the event.
+
+The driver also accumulates the launch summary (peaks, event times, energy)
+as it goes, so a batch run needs no stored time series (``record=False``).
 """
 
 import math
@@ -32,14 +38,19 @@ from .dynamics import (
     N_EVENTS,
     evaluate,
     event_functions,
+    event_scale,
     initial_mode,
     shuttle_contact,
     shuttle_mode,
     total_energy,
 )
+from .error_control import state_ok
+from .rosenbrock import N_WORK, dense_output, jacobian, rodas4_step
+from .runge_kutta import dopri5_step, rk4_step
 
 METHOD_RK4 = 0
 METHOD_DOPRI5 = 1
+METHOD_RODAS4 = 2
 
 # run status
 ST_SEPARATED = 0
@@ -55,118 +66,56 @@ ST_NO_REST_MODE = 9
 
 MAX_EVENTS = 256
 
-# Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett & Wanner,
-# Solving ODEs I, table 5.2)
-_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
-_A = np.array(
-    [
-        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
-        [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
-        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
-        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
-        [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
-    ]
-)
-# difference between the 5th- and 4th-order weights (error estimate)
-_E = np.array(
-    [71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40]
-)
+# summary accumulators (returned as one array)
+ACC_PEAK_A = 0       # peak shuttle acceleration while sliding [m/s^2]
+ACC_PEAK_PULL = 1    # peak cable tension [N]
+ACC_MAX_FRICTION = 2  # peak total rail friction while sliding [N]
+ACC_PEAK_PC = 3      # peak cylinder pressure, absolute [Pa]
+ACC_T_BREAK = 4      # breakaway time [s] (NaN if none)
+ACC_T_LIFT = 5       # first front-wheel lift (station B to the upper rail) [s]
+ACC_T_SEP = 6        # separation time [s]
+ACC_SEP_EVENT = 7    # event code of the separation (-1 if none)
+ACC_E0 = 8           # total energy at t = 0 [J]
+ACC_E_END = 9        # total energy at the end [J]
+ACC_MAX_DE = 10      # max |E(t) - E(0)| over the stored points [J]
+N_ACC = 11
 
 
 @njit(cache=True)
-def _error_norm(err, y0, y1, p, rtol, atol):
-    """RMS of the error scaled per state: atol x nominal size + rtol x |y|."""
-    total = 0.0
-    for i in range(P.N_STATES):
-        if i == P.S_MT or i == P.S_MC:
-            nominal = p[P.SCALE_M]
-        elif i == P.S_PT or i == P.S_PC:
-            nominal = p[P.SCALE_P]
-        elif i == P.S_X:
-            nominal = p[P.SCALE_X]
-        elif i == P.S_V:
-            nominal = p[P.SCALE_V]
-        else:
-            nominal = p[P.SCALE_E]
-        sc = atol * nominal + rtol * max(abs(y0[i]), abs(y1[i]))
-        total += (err[i] / sc) ** 2
-    return math.sqrt(total / P.N_STATES)
-
-
-@njit(cache=True)
-def step(method, t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol):
-    """One step of size h from (t, y) with f0 = f(t, y); writes y1 and
-    returns the scaled error norm (0 for RK4). K is a (7, N_STATES) work array."""
-    n = P.N_STATES
-    ytmp = np.empty(n)
+def _take_step(method, t, y, f0, h, p, stage, mode, K, J, LU, y1, aux, rtol, atol):
+    """One step of the chosen method; returns its scaled error norm (0 for RK4)."""
     if method == METHOD_RK4:
-        for i in range(n):
-            ytmp[i] = y[i] + 0.5 * h * f0[i]
-        evaluate(t + 0.5 * h, ytmp, p, stage, mode, K[1], aux)
-        for i in range(n):
-            ytmp[i] = y[i] + 0.5 * h * K[1, i]
-        evaluate(t + 0.5 * h, ytmp, p, stage, mode, K[2], aux)
-        for i in range(n):
-            ytmp[i] = y[i] + h * K[2, i]
-        evaluate(t + h, ytmp, p, stage, mode, K[3], aux)
-        for i in range(n):
-            y1[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
+        rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux)
         return 0.0
-    for i in range(n):
-        K[0, i] = f0[i]
-    for s in range(1, 7):
-        for i in range(n):
-            acc = 0.0
-            for j in range(s):
-                acc += _A[s, j] * K[j, i]
-            ytmp[i] = y[i] + h * acc
-        evaluate(t + _C[s] * h, ytmp, p, stage, mode, K[s], aux)
-    err = np.empty(n)
-    for i in range(n):
-        y1[i] = ytmp[i]  # stage 7 is evaluated at the 5th-order solution (FSAL)
-        acc = 0.0
-        for j in range(7):
-            acc += _E[j] * K[j, i]
-        err[i] = h * acc
-    return _error_norm(err, y, y1, p, rtol, atol)
+    if method == METHOD_DOPRI5:
+        return dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol)
+    return rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol)
 
 
 @njit(cache=True)
-def _state_ok(y):
-    for i in range(P.N_STATES):
-        if not math.isfinite(y[i]):
-            return False
-    return y[P.S_MT] > 0.0 and y[P.S_PT] > 0.0 and y[P.S_MC] > 0.0 and y[P.S_PC] > 0.0
-
-
-@njit(cache=True)
-def _events_at(method, t, y, f0, s, p, stage, mode, K, ys, aux, g, rtol, atol):
-    """Event functions at the state one step of size s from (t, y)."""
-    step(method, t, y, f0, s, p, stage, mode, K, ys, aux, rtol, atol)
-    fs = np.empty(P.N_STATES)
-    evaluate(t + s, ys, p, stage, mode, fs, aux)  # fills aux at the trial state
+def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux, g, rtol, atol):
+    """Event function ``ev`` at the state one real step of size s from (t, y)."""
+    _take_step(method, t, y, f0, s, p, stage, mode, K, J, LU, ys, aux, rtol, atol)
+    evaluate(t + s, ys, p, stage, mode, fs, aux)
     event_functions(t + s, ys, p, stage, aux, g)
+    return g[ev]
 
 
 @njit(cache=True)
-def _locate(method, t, y, f0, h, ev, g_lo, g_hi, p, stage, mode, K, aux, rtol, atol):
-    """Step size s in (0, h] at which event ``ev`` fires, given its values
-    g_lo > 0 at s = 0 and g_hi <= 0 at s = h (Illinois method). Returns the
-    end of the final bracket, where g(s) <= 0, so the event has happened."""
-    ys = np.empty(P.N_STATES)
-    g = np.empty(N_EVENTS)
-    s_lo, s_hi = 0.0, h
+def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g):
+    """Root of event ``ev`` on Rodas4's dense output of the last step, as a
+    step size in (0, h] (Illinois method; only f evaluations, no steps)."""
+    s_lo, s_hi = 0.0, 1.0
     side = 0
-    tol = 1e-14 * max(1.0, t) + 1e-15
-    for _ in range(100):
-        if s_hi - s_lo <= tol:
+    for _ in range(60):
+        if s_hi - s_lo <= 1e-13:
             break
         s = (s_lo * g_hi - s_hi * g_lo) / (g_hi - g_lo)
         if not (s_lo < s < s_hi):
             s = 0.5 * (s_lo + s_hi)
-        _events_at(method, t, y, f0, s, p, stage, mode, K, ys, aux, g, rtol, atol)
+        dense_output(y, y1, K, s, ys)
+        evaluate(t + s * h, ys, p, stage, mode, fs, aux)
+        event_functions(t + s * h, ys, p, stage, aux, g)
         gs = g[ev]
         if gs <= 0.0:
             s_hi, g_hi = s, gs
@@ -178,7 +127,54 @@ def _locate(method, t, y, f0, h, ev, g_lo, g_hi, p, stage, mode, K, aux, rtol, a
             if side == 1:
                 g_hi *= 0.5
             side = 1
-    return s_hi
+    return s_hi * h
+
+
+@njit(cache=True)
+def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, LU, aux,
+            rtol, atol):
+    """Step size s in (0, h] at which event ``ev`` fires, given g_lo > 0 at
+    s = 0 and g_hi <= 0 at s = h: the Illinois method on real steps, tried
+    first at ``s_guess`` when one is given (> 0). It stops at a trial whose
+    event function is within 1e-10 of its natural size of zero (or when the
+    bracket is at round-off, returning its end where the event has
+    happened). Returns (s, number of trial steps)."""
+    n = P.N_STATES
+    ys = np.empty(n)
+    fs = np.empty(n)
+    g = np.empty(N_EVENTS)
+    # located to 1e-10 of the event's natural size, tighter for tight
+    # tolerances (a convergence study must not see the location error)
+    tol_g = (1e-14 if method == METHOD_RK4 else min(1e-10, 1e-3 * rtol)) * event_scale(p, ev)
+    tol_s = 1e-14 * max(1.0, t) + 1e-15
+    s_lo, s_hi = 0.0, h
+    trials = 0
+    side = 0
+    s = s_guess if 0.0 < s_guess < h else -1.0
+    for _ in range(100):
+        if s_hi - s_lo <= tol_s:
+            break
+        if s < 0.0:
+            s = (s_lo * g_hi - s_hi * g_lo) / (g_hi - g_lo)
+            if not (s_lo < s < s_hi):
+                s = 0.5 * (s_lo + s_hi)
+        gs = _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux, g,
+                          rtol, atol)
+        trials += 1
+        if abs(gs) <= tol_g:
+            return s, trials
+        if gs <= 0.0:
+            s_hi, g_hi = s, gs
+            if side == -1:
+                g_lo *= 0.5
+            side = -1
+        else:
+            s_lo, g_lo = s, gs
+            if side == 1:
+                g_hi *= 0.5
+            side = 1
+        s = -1.0
+    return s_hi, trials
 
 
 @njit(cache=True)
@@ -189,32 +185,59 @@ def _grow(arr, n_new):
 
 
 @njit(cache=True)
-def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end):
+def _accumulate(acc, y, aux, stage, p):
+    """Fold one stored point into the summary accumulators."""
+    if stage == P.STAGE_SLIDING:
+        acc[ACC_PEAK_A] = max(acc[ACC_PEAK_A], aux[P.AX_A])
+        acc[ACC_MAX_FRICTION] = max(acc[ACC_MAX_FRICTION], aux[P.AX_F1] + aux[P.AX_F2])
+    acc[ACC_PEAK_PULL] = max(acc[ACC_PEAK_PULL], aux[P.AX_TCABLE])
+    acc[ACC_PEAK_PC] = max(acc[ACC_PEAK_PC], y[P.S_PC])
+    E = total_energy(y, p)
+    acc[ACC_E_END] = E
+    acc[ACC_MAX_DE] = max(acc[ACC_MAX_DE], abs(E - acc[ACC_E0]))
+
+
+@njit(cache=True)
+def initial_state(p):
+    """State at t = 0: tank charged, cylinder at ambient, shuttle at rest."""
+    y = np.zeros(P.N_STATES)
+    y[P.S_PT] = p[P.P_T0]
+    y[P.S_MT] = p[P.P_T0] * p[P.V_T] / (p[P.R] * p[P.T_T0])
+    y[P.S_PC] = p[P.P_ATM]
+    y[P.S_MC] = p[P.P_ATM] * p[P.V_0] / (p[P.R] * p[P.T_ATM])
+    return y
+
+
+@njit(cache=True)
+def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record):
     """Integrate one launch from valve opening to separation.
 
-    Returns (t, y, stage, mode) at every accepted step and both sides of each
-    event, the event log (code, t, state, mode after), the status
-    (ST_*), and the counts (accepted steps, rejected steps, f evaluations).
+    Returns, in order: the stored points (t, y, stage, mode) at every accepted
+    step and both sides of each event (only the last point unless
+    ``record``), the event log (code, t, state, mode after), the status
+    (ST_*), the counts (accepted steps, rejected steps, f evaluations), and
+    the summary accumulators (ACC_*).
     """
     n = P.N_STATES
-    cap = 4096
+    cap = 4096 if record else 2
     T_out = np.empty(cap)
     Y_out = np.empty((cap, n))
     stage_out = np.empty(cap, dtype=np.int64)
     mode_out = np.empty(cap, dtype=np.int64)
-    ev_code = np.empty(MAX_EVENTS, dtype=np.int64)
-    ev_t = np.empty(MAX_EVENTS)
-    ev_y = np.empty((MAX_EVENTS, n))
-    ev_mode = np.empty(MAX_EVENTS, dtype=np.int64)
+    ev_cap = MAX_EVENTS if record else 1
+    ev_code = np.empty(ev_cap, dtype=np.int64)
+    ev_t = np.empty(ev_cap)
+    ev_y = np.empty((ev_cap, n))
+    ev_mode = np.empty(ev_cap, dtype=np.int64)
     n_ev = 0
+    n_events_total = 0
+    acc = np.zeros(N_ACC)
+    acc[ACC_T_BREAK] = np.nan
+    acc[ACC_T_LIFT] = np.nan
+    acc[ACC_T_SEP] = np.nan
+    acc[ACC_SEP_EVENT] = -1.0
 
-    y = np.empty(n)
-    y[:] = 0.0
-    V_t = p[P.V_T]
-    y[P.S_PT] = p[P.P_T0]
-    y[P.S_MT] = p[P.P_T0] * V_t / (p[P.R] * p[P.T_T0])
-    y[P.S_PC] = p[P.P_ATM]
-    y[P.S_MC] = p[P.P_ATM] * p[P.V_0] / (p[P.R] * p[P.T_ATM])
+    y = initial_state(p)
     t = 0.0
     stage = P.STAGE_HELD
     mode = initial_mode(p)
@@ -223,16 +246,21 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end):
         status = ST_NO_REST_MODE
         mode = 0
 
-    K = np.empty((7, n))
+    K = np.empty((N_WORK, n))
+    J = np.zeros((n, n))
+    LU = np.empty((n, n))
     aux = np.empty(P.N_AUX)
     f0 = np.empty(n)
     y1 = np.empty(n)
     f1 = np.empty(n)
     g0 = np.empty(N_EVENTS)
     g1 = np.empty(N_EVENTS)
+    ev_found = np.empty(N_EVENTS, dtype=np.int64)
+    s_guess = np.empty(N_EVENTS)
     evaluate(t, y, p, stage, mode, f0, aux)
     event_functions(t, y, p, stage, aux, g0)
-    n_out = 0
+    acc[ACC_E0] = total_energy(y, p)
+    _accumulate(acc, y, aux, stage, p)
     T_out[0] = t
     Y_out[0] = y
     stage_out[0] = stage
@@ -242,10 +270,16 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end):
     n_rej = 0
     nfev = 1
     h = h0
-    fsal = 7 if method == METHOD_DOPRI5 else 4
+    need_jac = True
+    if method == METHOD_RK4:
+        step_evals, order = 3, 4.0
+    elif method == METHOD_DOPRI5:
+        step_evals, order = 6, 5.0
+    else:
+        step_evals, order = 6, 4.0
 
     while status < 0:
-        if n_out + 2 >= T_out.shape[0]:  # room for a step and an event point
+        if record and n_out + 2 >= T_out.shape[0]:  # room for a step and an event point
             cap = 2 * T_out.shape[0]
             T_out = _grow(T_out, cap)
             Y_out = _grow(Y_out, cap)
@@ -262,16 +296,23 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end):
         ev = -1
         if stage == P.STAGE_HELD and g0[EV_BREAKAWAY] < 0.0:
             ev = EV_BREAKAWAY
+        elif stage == P.STAGE_SLIDING and y[P.S_V] <= 0.0 and f0[P.S_V] < 0.0:
+            ev = EV_STICK  # at rest and pushed back: it never slides backwards
         else:
+            if method == METHOD_RODAS4 and need_jac:
+                jacobian(t, y, f0, p, stage, mode, J, K, aux)
+                nfev += 7 if t < p[P.T_OPEN] else 6
+                need_jac = False
             h_try = min(h, t_max - t)
-            err = step(method, t, y, f0, h_try, p, stage, mode, K, y1, aux, rtol, atol)
-            nfev += fsal - 1
-            ok = _state_ok(y1)
-            if method == METHOD_DOPRI5:
+            err = _take_step(method, t, y, f0, h_try, p, stage, mode, K, J, LU, y1, aux,
+                             rtol, atol)
+            nfev += step_evals
+            ok = state_ok(y1)
+            if method != METHOD_RK4:
                 if not ok or not math.isfinite(err) or err > 1.0:
                     n_rej += 1
                     if ok and math.isfinite(err):
-                        h = h_try * max(0.2, 0.9 * err ** -0.2)
+                        h = h_try * max(0.2, 0.9 * err ** (-1.0 / order))
                     else:
                         h = 0.25 * h_try
                     if h < 1e-14 * max(1.0, t):
@@ -285,38 +326,59 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end):
             nfev += 1
             event_functions(t + h_try, y1, p, stage, aux, g1)
 
-            # the earliest event in this step, if any
-            s_ev = h_try
+            # the events that fire in this step: g falls from > 0 to <= 0;
+            # breakaway also from exactly 0 (a frictionless level shuttle
+            # breaks away at the first pull)
+            n_found = 0
             for i in range(N_EVENTS):
-                # fires when g falls from > 0 to <= 0; breakaway also from exactly 0
-                # (a frictionless level shuttle breaks away at the first pull)
                 falls = g0[i] > 0.0 and g1[i] <= 0.0
                 if falls or (i == EV_BREAKAWAY and g0[i] == 0.0 and g1[i] < 0.0):
-                    s = _locate(method, t, y, f0, h_try, i, g0[i], g1[i],
-                                p, stage, mode, K, aux, rtol, atol)
-                    nfev += 40  # an upper estimate of the location cost
-                    if s < s_ev or ev < 0:
-                        ev = i
-                        s_ev = s
+                    ev_found[n_found] = i
+                    s_guess[n_found] = -1.0
+                    if method == METHOD_RODAS4:
+                        s_guess[n_found] = _dense_guess(
+                            i, t, y, y1, h_try, g0[i], g1[i], p, stage, mode, K, K[6], K[7],
+                            aux, g1.copy(),
+                        )
+                        nfev += 20
+                    n_found += 1
+            s_ev = h_try
+            for k in range(n_found):
+                i = ev_found[k]
+                s, trials = _locate(method, i, t, y, f0, h_try, g0[i], g1[i], s_guess[k],
+                                    p, stage, mode, K, J, LU, aux, rtol, atol)
+                nfev += trials * (step_evals + 1)
+                if s < s_ev or ev < 0:
+                    ev = i
+                    s_ev = s
             if ev >= 0 and s_ev < h_try:
-                step(method, t, y, f0, s_ev, p, stage, mode, K, y1, aux, rtol, atol)
+                _take_step(method, t, y, f0, s_ev, p, stage, mode, K, J, LU, y1, aux, rtol,
+                           atol)
+                nfev += step_evals
                 h_try = s_ev
             t = t + h_try
             y[:] = y1
             n_acc += 1
-            T_out[n_out] = t
-            Y_out[n_out] = y
-            stage_out[n_out] = stage
-            mode_out[n_out] = mode
-            n_out += 1
+            need_jac = True
+            if method != METHOD_RK4 and ev < 0:
+                h = h_try * min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** (-1.0 / order)))
+            if record:
+                T_out[n_out] = t
+                Y_out[n_out] = y
+                stage_out[n_out] = stage
+                mode_out[n_out] = mode
+                n_out += 1
 
         if ev >= 0:
             # state transition at the event (model.md sections 1 and 6)
             evaluate(t, y, p, stage, mode, f1, aux)
+            _accumulate(acc, y, aux, stage, p)
             T = aux[P.AX_TCABLE]
+            before = mode
             if ev == EV_BREAKAWAY:
                 stage = P.STAGE_SLIDING
                 mode = shuttle_mode(p, mode, p[P.MU_K], T)
+                acc[ACC_T_BREAK] = t
             elif ev == EV_CONTACT_A or ev == EV_CONTACT_B:
                 flipped = mode ^ (1 if ev == EV_CONTACT_A else 2)
                 mu = p[P.MU_K] if stage == P.STAGE_SLIDING else p[P.MU_S]
@@ -329,47 +391,65 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end):
             elif ev == EV_DECELERATION or ev == EV_STROKE_END or ev == EV_RAIL_END:
                 stage = P.STAGE_SEPARATED
                 status = ST_SEPARATED
+                acc[ACC_T_SEP] = t
+                acc[ACC_SEP_EVENT] = ev
             if mode < 0:
                 status = ST_LEFT_RAIL
-                mode = 0
-            if n_ev >= MAX_EVENTS:
+                mode = before
+            if (before & 2) == 0 and (mode & 2) == 2 and math.isnan(acc[ACC_T_LIFT]):
+                acc[ACC_T_LIFT] = t
+            n_events_total += 1
+            if n_events_total > MAX_EVENTS:
                 status = ST_TOO_MANY_EVENTS
-            else:
+            if record and n_ev < ev_cap:
                 ev_code[n_ev] = ev
                 ev_t[n_ev] = t
                 ev_y[n_ev] = y
                 ev_mode[n_ev] = mode
                 n_ev += 1
-            if stage != P.STAGE_SEPARATED:
+            if record and stage != P.STAGE_SEPARATED:
                 T_out[n_out] = t
                 Y_out[n_out] = y
                 stage_out[n_out] = stage
                 mode_out[n_out] = mode
                 n_out += 1
-        elif method == METHOD_DOPRI5:
-            h = h_try * min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** -0.2))
+            need_jac = True
 
         evaluate(t, y, p, stage, mode, f0, aux)
         nfev += 1
         event_functions(t, y, p, stage, aux, g0)
+        if ev >= 0:
+            g0[ev] = 0.0  # handled: re-armed once its function is positive again
+        if stage != P.STAGE_SEPARATED:
+            _accumulate(acc, y, aux, stage, p)
         if status < 0:
             # a contact that went negative without a located crossing (it
             # started the step at round-off below zero): choose the mode anew
             tol = 1e-9 * force_scale(p[P.MASS], p[P.G], aux[P.AX_TCABLE])
             if g0[EV_CONTACT_A] < -tol or g0[EV_CONTACT_B] < -tol:
                 mu = p[P.MU_K] if stage == P.STAGE_SLIDING else p[P.MU_S]
+                before = mode
                 mode = shuttle_mode(p, mode, mu, aux[P.AX_TCABLE])
                 if mode < 0:
                     status = ST_LEFT_RAIL
-                    mode = 0
-                elif n_ev < MAX_EVENTS:
-                    ev_code[n_ev] = EV_MODE_RESELECT
-                    ev_t[n_ev] = t
-                    ev_y[n_ev] = y
-                    ev_mode[n_ev] = mode
-                    n_ev += 1
+                    mode = before
+                else:
+                    if (before & 2) == 0 and (mode & 2) == 2 and math.isnan(acc[ACC_T_LIFT]):
+                        acc[ACC_T_LIFT] = t
+                    if record and n_ev < ev_cap:
+                        ev_code[n_ev] = EV_MODE_RESELECT
+                        ev_t[n_ev] = t
+                        ev_y[n_ev] = y
+                        ev_mode[n_ev] = mode
+                        n_ev += 1
                 evaluate(t, y, p, stage, mode, f0, aux)
                 event_functions(t, y, p, stage, aux, g0)
+                need_jac = True
+    if not record:
+        T_out[0] = t
+        Y_out[0] = y
+        stage_out[0] = stage
+        mode_out[0] = mode
     return (
         T_out[:n_out].copy(),
         Y_out[:n_out].copy(),
@@ -383,6 +463,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end):
         n_acc,
         n_rej,
         nfev,
+        acc,
     )
 
 

@@ -31,14 +31,8 @@ from .dynamics import (
     EV_STROKE_END,
     EV_VALVE_OPEN,
 )
-from .pneumatics import internal_energy
-from .transmission import piston_position
-
-SEPARATION_REASONS = {
-    EV_STROKE_END: "stroke-end",
-    EV_RAIL_END: "rail-end",
-    EV_DECELERATION: "deceleration",
-}
+from .integrators import ACC_E0, ACC_E_END
+from .summary import SEPARATION_REASONS, SUMMARY_KEYS, summary_columns
 
 # units of the time-series columns (SI)
 UNITS = {
@@ -285,32 +279,8 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
     return tuple(events)
 
 
-def _energy_audit(p, y0, y1, E0, E1):
-    k, M, m_pay = p[P.K], p[P.MASS], p[P.M_PAYLOAD]
-    V_c1 = p[P.V_0] + p[P.A_P] * piston_position(y1[P.S_X], p[P.RATIO], p[P.COS_BETA])
-    initial = {
-        "tank_gas": internal_energy(y0[P.S_PT], p[P.V_T], k),
-        "cylinder_gas": internal_energy(y0[P.S_PC], p[P.V_0], k),
-    }
-    v = y1[P.S_V]
-    final = {
-        "tank_gas": internal_energy(y1[P.S_PT], p[P.V_T], k),
-        "cylinder_gas": internal_energy(y1[P.S_PC], V_c1, k),
-        "payload_kinetic": 0.5 * m_pay * v**2,
-        "shuttle_kinetic": 0.5 * (M - m_pay) * v**2,
-        "potential": M * p[P.G] * y1[P.S_X] * p[P.SIN_THETA],
-        "rail_friction": y1[P.S_WF],
-        "atmosphere": y1[P.S_WA],
-        "transmission_loss": y1[P.S_WL],
-        "inlet_jet_work": 0.0 - y1[P.S_WJ],  # a source: enters E with a minus sign
-    }
-    final = {k_: float(v_) for k_, v_ in final.items()}
-    initial = {k_: float(v_) for k_, v_ in initial.items()}
-    return EnergyAudit(initial, final, float(E1 - E0), float((E1 - E0) / E0))
-
-
 def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_y, ev_mode,
-                 *, separated, stats):
+                 acc, *, separated, stats):
     """Assemble a LaunchResult from the integrator's arrays."""
     from .simulation import STAGE_NAMES
 
@@ -360,39 +330,27 @@ def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_
         modes_before.append(prev)
         prev = int(m)
     events = _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before)
-    audit = _energy_audit(p, Y[0], Y[-1], energy[0], energy[-1])
+    cols, initial, final = summary_columns(p, Y[0], Y[-1], acc)
+    E0 = float(acc[ACC_E0])
+    residual = float(acc[ACC_E_END] - acc[ACC_E0])
+    audit = EnergyAudit(
+        {k: float(v) for k, v in initial.items()}, {k: float(v) for k, v in final.items()},
+        residual, residual / E0,
+    )
 
-    def first(name):
-        for e in events:
-            if e.name == name:
-                return e
-        return None
+    def value(key):
+        x = float(cols[key])
+        return None if math.isnan(x) else x
 
-    sep = first("separation") if separated else None
-    brk = first("breakaway")
-    lift = first("wheel-lift")
-    sliding = df["stage"] == "sliding"
-    a_peak = float(df.loc[sliding, "shuttle_acceleration"].max()) if sliding.any() else 0.0
     summary = Summary(
-        launch_velocity=sep.velocity if sep else None,
-        separation_time=sep.time if sep else None,
-        separation_position=sep.position if sep else None,
-        separation_reason=sep.cause.split(":")[0] if sep else None,
-        breakaway_time=brk.time if brk else None,
-        wheel_lift_time=lift.time if lift else None,
-        peak_acceleration_g=a_peak / g if g > 0 else float("nan"),
-        peak_pull_force=float(df["cable_tension"].max()),
-        max_friction_force=float(df.loc[sliding, "friction_total"].max()) if sliding.any() else 0.0,
-        tank_pressure_final=float(Y[-1, P.S_PT]),
-        cylinder_pressure_final=float(Y[-1, P.S_PC]),
-        air_mass_used=float(Y[0, P.S_MT] - Y[-1, P.S_MT]),
-        energy_audit_residual=audit.relative_residual,
+        **{key: value(key) for key in SUMMARY_KEYS if key != "separation_reason"},
+        separation_reason=str(cols["separation_reason"]) or None,
         energy=audit.split(),
-        tank_pressure_final_gauge=float(Y[-1, P.S_PT] - P_atm),
-        cylinder_pressure_final_gauge=float(Y[-1, P.S_PC] - P_atm),
-        peak_acceleration=a_peak,
-        peak_cylinder_pressure=float(Y[:, P.S_PC].max()),
-        payload_kinetic_energy=audit.final["payload_kinetic"],
+        tank_pressure_final_gauge=value("tank_pressure_final_gauge"),
+        cylinder_pressure_final_gauge=value("cylinder_pressure_final_gauge"),
+        peak_acceleration=value("peak_acceleration"),
+        peak_cylinder_pressure=value("peak_cylinder_pressure"),
+        payload_kinetic_energy=value("payload_kinetic_energy"),
         steps=stats["steps"],
         method=stats["method"],
     )

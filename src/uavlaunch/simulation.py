@@ -21,6 +21,7 @@ from .gas import nozzle_constants
 from .integrators import (
     METHOD_DOPRI5,
     METHOD_RK4,
+    METHOD_RODAS4,
     ST_SEPARATED,
     ST_T_END,
     auxiliary_series,
@@ -153,6 +154,8 @@ _STATUS_TEXT = {
 }
 
 STAGE_NAMES = ("held", "sliding", "separated")
+METHODS = {"rodas4": METHOD_RODAS4, "adaptive": METHOD_RODAS4, "dopri5": METHOD_DOPRI5,
+           "rk4": METHOD_RK4}
 
 
 def _state_dict(y) -> dict[str, float]:
@@ -162,6 +165,15 @@ def _state_dict(y) -> dict[str, float]:
         "shuttle_position": float(y[P.S_X]),
         "shuttle_velocity": float(y[P.S_V]),
     }
+
+
+def audit_limit(solver) -> float:
+    """Largest accepted |E(end) - E(0)| / E(0): solver.max_energy_residual,
+    relaxed to 10 x rtol when an adaptive method was asked for a looser
+    accuracy (its audit closes at about the tolerance)."""
+    if solver.method == "rk4":
+        return solver.max_energy_residual
+    return max(solver.max_energy_residual, 10.0 * solver.rtol)
 
 
 def simulate(launcher: Launcher, *, t_end: float | None = None):
@@ -186,13 +198,13 @@ def simulate(launcher: Launcher, *, t_end: float | None = None):
     p = pack(launcher)
     check_geometry(p)
     s = launcher.solver
-    method = METHOD_RK4 if s.method == "rk4" else METHOD_DOPRI5
+    method = METHODS[s.method]
     h0 = s.dt if method == METHOD_RK4 else min(1e-6, s.t_max)
     t_max = s.t_max if t_end is None else float(t_end)
     wall = time.perf_counter()
-    out = integrate(p, method, s.rtol, s.atol, h0, t_max, s.max_steps, t_end is not None)
+    out = integrate(p, method, s.rtol, s.atol, h0, t_max, s.max_steps, t_end is not None, True)
     wall = time.perf_counter() - wall
-    T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, n_acc, n_rej, nfev = out
+    T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, n_acc, n_rej, nfev, acc = out
     if status not in (ST_SEPARATED, ST_T_END):
         raise SimulationError(
             _STATUS_TEXT.get(int(status), f"integration failed (status {status})")
@@ -202,11 +214,12 @@ def simulate(launcher: Launcher, *, t_end: float | None = None):
     aux = auxiliary_series(p, T, Y, stage, mode)
     energy = energy_series(p, Y)
     residual = abs(energy[-1] - energy[0]) / energy[0]
-    if not residual <= s.max_energy_residual:
+    limit = audit_limit(s)
+    if not residual <= limit:
         raise SimulationError(
             f"energy audit failed: |E(end) - E(0)| = {residual:.3g} of E(0) exceeds "
-            f"solver.max_energy_residual = {s.max_energy_residual:.3g}; the integration is "
-            "too coarse (reduce solver.dt for rk4 or solver.rtol for adaptive)",
+            f"{limit:.3g} (solver.max_energy_residual, or 10 x rtol for an adaptive method); "
+            "the integration is too coarse (reduce solver.dt for rk4 or solver.rtol)",
             float(T[-1]), STAGE_NAMES[int(stage[-1])], _state_dict(Y[-1]),
         )
     stats = {
@@ -217,6 +230,6 @@ def simulate(launcher: Launcher, *, t_end: float | None = None):
         "wall_time": wall,
     }
     return build_result(
-        launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_y, ev_mode,
+        launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_y, ev_mode, acc,
         separated=status == ST_SEPARATED, stats=stats,
     )

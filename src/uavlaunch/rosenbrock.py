@@ -1,0 +1,211 @@
+"""Rodas4: a stiffly accurate, L-stable Rosenbrock method of order 4 with an
+embedded order-3 error estimate and a dense output of order 3 (model.md
+section 7: the compiled engine for stiff launches).
+
+Coefficients: Hairer & Wanner, Solving Ordinary Differential Equations II,
+section IV.7, as published with their code RODAS (method 1). Each step
+solves six linear systems with the one matrix E = I / (gamma h) - J.
+
+The Jacobian J is computed by forward differences of the same
+:func:`uavlaunch.dynamics.evaluate` every integrator uses. Only the six
+physical states (gas masses and pressures, position, velocity) feed back
+into the derivatives; the four energy-audit integrals do not, so J has zero
+columns there and the linear solve factors only the 6 x 6 block.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import params as P
+from .dynamics import evaluate
+from .error_control import error_norm, nominal_size
+
+N_DYN = 6  # states that feed back into f: m_t, P_t, m_c, P_c, x, v
+
+GAMMA = 0.25
+C2, C3, C4 = 0.386, 0.21, 0.63
+D1, D2, D3, D4 = 0.25, -0.1043, 0.1035, -0.03620000000000023
+A21 = 1.544
+A31, A32 = 0.9466785280815826, 0.2557011698983284
+A41, A42, A43 = 3.314825187068521, 2.896124015972201, 0.9986419139977817
+A51, A52, A53, A54 = 1.221224509226641, 6.019134481288629, 12.53708332932087, -0.6878860361058950
+C21 = -5.6688
+C31, C32 = -2.430093356833875, -0.2063599157091915
+C41, C42, C43 = -0.1073529058151375, -9.594562251023355, -20.47028614809616
+C51, C52, C53, C54 = 7.496443313967647, -10.24680431464352, -33.99990352819905, 11.70890893206160
+C61, C62, C63, C64, C65 = (
+    8.083246795921522, -7.981132988064893, -31.52159432874371, 16.31930543123136,
+    -6.058818238834054,
+)
+# dense output
+D21, D22, D23, D24, D25 = (
+    10.12623508344586, -7.487995877610167, -34.80091861555747, -7.992771707568823,
+    1.025137723295662,
+)
+D31, D32, D33, D34, D35 = (
+    -0.6762803392801253, 6.087714651680015, 16.43084320892478, 24.76722511418386,
+    -6.594389125716872,
+)
+
+_EPS_SQRT = math.sqrt(2.220446049250313e-16)
+
+# rows of the work array K
+_K1, _K2, _K3, _K4, _K5, _K6 = 0, 1, 2, 3, 4, 5
+_YS = 6     # stage state
+_FS = 7     # stage derivative
+_RHS = 8
+_DFDT = 9   # df/dt (valve opening ramp)
+_CONT2 = 10  # dense output coefficients
+_CONT3 = 11
+_PIV = 12   # pivot indices (stored as floats)
+N_WORK = 13
+
+
+@njit(cache=True)
+def jacobian(t, y, f0, p, stage, mode, J, K, aux):
+    """Forward-difference Jacobian J[:, :N_DYN] = df/dy and, while the valve
+    is still opening, K[_DFDT] = df/dt (zero otherwise)."""
+    n = P.N_STATES
+    ys = K[_YS]
+    fs = K[_FS]
+    for i in range(n):
+        ys[i] = y[i]
+    for j in range(N_DYN):
+        delta = _EPS_SQRT * max(abs(y[j]), nominal_size(p, j))
+        ys[j] = y[j] + delta
+        evaluate(t, ys, p, stage, mode, fs, aux)
+        for i in range(n):
+            J[i, j] = (fs[i] - f0[i]) / delta
+        ys[j] = y[j]
+    dfdt = K[_DFDT]
+    if t < p[P.T_OPEN]:
+        delta = _EPS_SQRT * max(t, 1e-6)
+        evaluate(t + delta, y, p, stage, mode, fs, aux)
+        for i in range(n):
+            dfdt[i] = (fs[i] - f0[i]) / delta
+    else:
+        for i in range(n):
+            dfdt[i] = 0.0
+
+
+@njit(cache=True)
+def _factor(J, fac, LU, K):
+    """LU factors (partial pivoting) of the 6 x 6 block of fac I - J into LU.
+    Returns False if singular."""
+    for i in range(N_DYN):
+        for j in range(N_DYN):
+            LU[i, j] = -J[i, j]
+        LU[i, i] += fac
+    piv = K[_PIV]
+    for k in range(N_DYN):
+        m = k
+        big = abs(LU[k, k])
+        for i in range(k + 1, N_DYN):
+            if abs(LU[i, k]) > big:
+                big = abs(LU[i, k])
+                m = i
+        piv[k] = m
+        if big == 0.0:
+            return False
+        if m != k:
+            for j in range(N_DYN):
+                LU[k, j], LU[m, j] = LU[m, j], LU[k, j]
+        for i in range(k + 1, N_DYN):
+            LU[i, k] /= LU[k, k]
+            for j in range(k + 1, N_DYN):
+                LU[i, j] -= LU[i, k] * LU[k, j]
+    return True
+
+
+@njit(cache=True)
+def _solve(LU, J, fac, K, b, x):
+    """x = (fac I - J)^-1 b using the factors; the energy-audit rows follow
+    from the physical part because their columns of J are zero."""
+    piv = K[_PIV]
+    for i in range(P.N_STATES):
+        x[i] = b[i]
+    for k in range(N_DYN):
+        m = int(piv[k])
+        if m != k:
+            x[k], x[m] = x[m], x[k]
+    for i in range(1, N_DYN):
+        for j in range(i):
+            x[i] -= LU[i, j] * x[j]
+    for i in range(N_DYN - 1, -1, -1):
+        for j in range(i + 1, N_DYN):
+            x[i] -= LU[i, j] * x[j]
+        x[i] /= LU[i, i]
+    for i in range(N_DYN, P.N_STATES):
+        acc = b[i]
+        for j in range(N_DYN):
+            acc += J[i, j] * x[j]
+        x[i] = acc / fac
+
+
+@njit(cache=True)
+def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
+    """One Rodas4 step of size h from (t, y) with f0 = f(t, y) and J, df/dt
+    from :func:`jacobian` at (t, y). Writes y1 and the dense-output rows;
+    returns the scaled error norm (inf if the matrix is singular)."""
+    n = P.N_STATES
+    fac = 1.0 / (GAMMA * h)
+    if not _factor(J, fac, LU, K):
+        return np.inf
+    ys, fs, rhs, dfdt = K[_YS], K[_FS], K[_RHS], K[_DFDT]
+    k1, k2, k3, k4, k5, k6 = K[_K1], K[_K2], K[_K3], K[_K4], K[_K5], K[_K6]
+    ih = 1.0 / h
+    # stage 1
+    for i in range(n):
+        rhs[i] = f0[i] + h * D1 * dfdt[i]
+    _solve(LU, J, fac, K, rhs, k1)
+    # stage 2
+    for i in range(n):
+        ys[i] = y[i] + A21 * k1[i]
+    evaluate(t + C2 * h, ys, p, stage, mode, fs, aux)
+    for i in range(n):
+        rhs[i] = fs[i] + h * D2 * dfdt[i] + ih * C21 * k1[i]
+    _solve(LU, J, fac, K, rhs, k2)
+    # stage 3
+    for i in range(n):
+        ys[i] = y[i] + A31 * k1[i] + A32 * k2[i]
+    evaluate(t + C3 * h, ys, p, stage, mode, fs, aux)
+    for i in range(n):
+        rhs[i] = fs[i] + h * D3 * dfdt[i] + ih * (C31 * k1[i] + C32 * k2[i])
+    _solve(LU, J, fac, K, rhs, k3)
+    # stage 4
+    for i in range(n):
+        ys[i] = y[i] + A41 * k1[i] + A42 * k2[i] + A43 * k3[i]
+    evaluate(t + C4 * h, ys, p, stage, mode, fs, aux)
+    for i in range(n):
+        rhs[i] = fs[i] + h * D4 * dfdt[i] + ih * (C41 * k1[i] + C42 * k2[i] + C43 * k3[i])
+    _solve(LU, J, fac, K, rhs, k4)
+    # stage 5
+    for i in range(n):
+        ys[i] = y[i] + A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]
+    evaluate(t + h, ys, p, stage, mode, fs, aux)
+    for i in range(n):
+        rhs[i] = fs[i] + ih * (C51 * k1[i] + C52 * k2[i] + C53 * k3[i] + C54 * k4[i])
+    _solve(LU, J, fac, K, rhs, k5)
+    # embedded solution, then stage 6 gives the solution and the error
+    for i in range(n):
+        ys[i] += k5[i]
+    evaluate(t + h, ys, p, stage, mode, fs, aux)
+    for i in range(n):
+        rhs[i] = fs[i] + ih * (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i]
+                               + C65 * k5[i])
+    _solve(LU, J, fac, K, rhs, k6)
+    for i in range(n):
+        y1[i] = ys[i] + k6[i]
+        K[_CONT2, i] = D21 * k1[i] + D22 * k2[i] + D23 * k3[i] + D24 * k4[i] + D25 * k5[i]
+        K[_CONT3, i] = D31 * k1[i] + D32 * k2[i] + D33 * k3[i] + D34 * k4[i] + D35 * k5[i]
+    return error_norm(k6, y, y1, p, rtol, atol)
+
+
+@njit(cache=True)
+def dense_output(y0, y1, K, s, out):
+    """State at the fraction s in [0, 1] of the last step (order 3):
+    (1 - s) y0 + s (y1 + (1 - s) (d2 + s d3))."""
+    for i in range(P.N_STATES):
+        out[i] = (1.0 - s) * y0[i] + s * (y1[i] + (1.0 - s) * (K[_CONT2, i] + s * K[_CONT3, i]))
