@@ -13,7 +13,7 @@ from _common import reference_launcher
 
 from uavlaunch import simulate
 from uavlaunch.integrators import METHOD_DOPRI5, METHOD_RK4, integrate
-from uavlaunch.simulation import pack
+from uavlaunch.packing import pack
 
 
 def best_of(fn, repeat=50):

@@ -232,3 +232,25 @@ def total_energy(y, p):
 def initial_mode(p):
     """Contact mode at rest with no pull (-1 if the shuttle cannot rest on the rail)."""
     return shuttle_mode(p, 0, p[P.MU_S], 0.0)
+
+
+# geometry checks before a launch (see geometry_check)
+GEOM_OK = 0
+GEOM_REST = 1   # the weight alone does not keep both stations on the lower rail
+GEOM_JAM = 2    # under pull no contact mode has all normals >= 0
+
+
+@njit(cache=True)
+def geometry_check(p):
+    """(code, friction coefficient, pull [N]) of the first failed check:
+    the shuttle must rest on the lower rail under its weight alone, and a
+    contact mode must exist at 1/4, 1/2 and all of the largest pull with
+    either friction coefficient."""
+    if shuttle_mode(p, 0, 0.0, 0.0) != 0:
+        return GEOM_REST, 0.0, 0.0
+    T_max = p[P.ETA] * (p[P.P_T0] - p[P.P_ATM]) * p[P.A_P] / p[P.RATIO]
+    for mu in (p[P.MU_S], p[P.MU_K]):
+        for frac in (0.25, 0.5, 1.0):
+            if shuttle_mode(p, 0, mu, frac * T_max) < 0:
+                return GEOM_JAM, mu, frac * T_max
+    return GEOM_OK, 0.0, 0.0

@@ -8,7 +8,6 @@ its arrays into an immutable :class:`~uavlaunch.results.LaunchResult`.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -16,8 +15,7 @@ import numpy as np
 from . import params as P
 from .config import ConfigError, Launcher
 from .contact import MODE_NAMES
-from .dynamics import shuttle_mode
-from .gas import nozzle_constants
+from .dynamics import GEOM_JAM, GEOM_REST, geometry_check
 from .integrators import (
     METHOD_DOPRI5,
     METHOD_RK4,
@@ -28,6 +26,7 @@ from .integrators import (
     energy_series,
     integrate,
 )
+from .packing import pack
 from .results import build_result
 
 
@@ -44,101 +43,27 @@ class SimulationError(RuntimeError):
         super().__init__(f"{reason} (at t = {time:.6g} s, stage {stage}; state: {where})")
 
 
-def pack(launcher: Launcher) -> np.ndarray:
-    """The launcher as the flat SI parameter vector of :mod:`uavlaunch.params`."""
-    env, tank, valve, cyl = launcher.environment, launcher.tank, launcher.valve, launcher.cylinder
-    tr, rail, sh, pay, opt = (
-        launcher.transmission, launcher.rail, launcher.shuttle, launcher.payload, launcher.model,
-    )
-    p = np.zeros(P.N_PARAMS)
-    p[P.K] = env.heat_capacity_ratio
-    p[P.R] = env.gas_constant
-    p[P.P_ATM] = env.pressure
-    p[P.T_ATM] = env.temperature
-    p[P.G] = env.gravity
-    p[P.V_T] = tank.volume
-    p[P.P_T0] = launcher.tank_pressure_abs
-    p[P.T_T0] = launcher.tank_temperature
-    if valve.kind == "iso6358":
-        p[P.VALVE_KIND] = 1.0
-        p[P.C_VALVE] = valve.sonic_conductance
-        p[P.B_VALVE] = valve.critical_ratio
-        p[P.M_VALVE] = valve.subsonic_index
-    else:
-        p[P.S_VALVE] = valve.flow_area()
-    p[P.T_OPEN] = valve.opening_time
-    p[P.A_P] = cyl.area
-    p[P.STROKE] = cyl.stroke
-    p[P.V_0] = cyl.dead_volume
-    p[P.RATIO] = tr.ratio
-    p[P.ETA] = tr.efficiency
-    p[P.BETA] = tr.cable_angle
-    p[P.THETA] = rail.angle
-    p[P.X_RAIL] = rail.length - sh.wheelbase  # wheel B reaches the rail end
-    m_pay = pay.total_mass
-    M = sh.mass + m_pay
-    p[P.MASS] = M
-    p[P.X_CG] = (sh.mass * sh.cg[0] + m_pay * pay.total_cg[0]) / M
-    p[P.Y_CG] = (sh.mass * sh.cg[1] + m_pay * pay.total_cg[1]) / M
-    p[P.X_B] = sh.wheelbase
-    p[P.R_WHEEL] = sh.wheel_radius
-    p[P.X_F] = sh.pull_point[0]
-    p[P.Y_F] = sh.pull_point[1]
-    p[P.MU_S] = sh.static_friction
-    p[P.MU_K] = sh.kinetic_friction
-    p[P.M_PAYLOAD] = m_pay
-    p[P.FRICTION_MODEL] = 1.0 if opt.friction == "gravity-only" else 0.0
-    p[P.INLET_MOMENTUM] = 1.0 if opt.inlet_momentum else 0.0
-    p[P.PHI_INLET] = opt.inlet_angle
-    # derived constants for the compiled hot path
-    p[P.COS_BETA], p[P.SIN_BETA] = math.cos(tr.cable_angle), math.sin(tr.cable_angle)
-    p[P.COS_THETA], p[P.SIN_THETA] = math.cos(rail.angle), math.sin(rail.angle)
-    p[P.COS_PHI] = math.cos(opt.inlet_angle)
-    _, p[P.B_CRIT], p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL] = nozzle_constants(
-        env.heat_capacity_ratio, env.gas_constant
-    )
-    # nominal sizes for error control (section 7)
-    p[P.SCALE_M] = p[P.P_T0] * tank.volume / (env.gas_constant * p[P.T_T0])
-    p[P.SCALE_P] = p[P.P_T0]
-    p[P.SCALE_X] = cyl.stroke * tr.ratio
-    E0 = (p[P.P_T0] - env.pressure) * tank.volume / (env.heat_capacity_ratio - 1.0)
-    p[P.SCALE_E] = E0
-    p[P.SCALE_V] = math.sqrt(2.0 * E0 / M)
-    return p
-
-
 def check_geometry(p: np.ndarray) -> None:
     """Reject a shuttle that cannot rest on, or be pulled along, the rail
     (before any simulation runs)."""
-    M, x_cg = p[P.MASS], p[P.X_CG]
-    if shuttle_mode(p, 0, 0.0, 0.0) != 0:  # statics of the weight alone
-        raise ConfigError(
-            [
-                (
-                    "shuttle.cg / payload.cg",
-                    f"combined CG x = {x_cg:.4g} m",
-                    f"at rest both wheel stations must bear on the lower rail: the combined "
-                    f"centre of gravity must lie between wheel A (x = 0) and wheel B "
-                    f"(x = {p[P.X_B]:.4g} m); total mass {M:.4g} kg",
-                )
-            ]
-        )
-    T_max = p[P.ETA] * (p[P.P_T0] - p[P.P_ATM]) * p[P.A_P] / p[P.RATIO]
-    for mu, name in ((p[P.MU_S], "static_friction"), (p[P.MU_K], "kinetic_friction")):
-        for frac in (0.25, 0.5, 1.0):
-            if shuttle_mode(p, 0, mu, frac * T_max) < 0:
-                raise ConfigError(
-                    [
-                        (
-                            "shuttle.pull_point",
-                            f"[{p[P.X_F]:.4g}, {p[P.Y_F]:.4g}] m",
-                            f"with a pull of {frac * T_max:.4g} N and shuttle.{name} = {mu:.4g} "
-                            "no contact mode keeps the wheels on the rails (the shuttle "
-                            "jams or lifts both wheels off): move the pull point toward the "
-                            "wheels' height or reduce the friction",
-                        )
-                    ]
-                )
+    code, mu, pull = geometry_check(p)
+    if code == GEOM_REST:
+        raise ConfigError([(
+            "shuttle.cg / payload.cg",
+            f"combined CG x = {p[P.X_CG]:.4g} m",
+            "at rest both wheel stations must bear on the lower rail: the combined centre of "
+            f"gravity must lie between wheel A (x = 0) and wheel B (x = {p[P.X_B]:.4g} m); "
+            f"total mass {p[P.MASS]:.4g} kg",
+        )])
+    if code == GEOM_JAM:
+        name = "static_friction" if mu == p[P.MU_S] else "kinetic_friction"
+        raise ConfigError([(
+            "shuttle.pull_point",
+            f"[{p[P.X_F]:.4g}, {p[P.Y_F]:.4g}] m",
+            f"with a pull of {pull:.4g} N and shuttle.{name} = {mu:.4g} no contact mode keeps "
+            "the wheels on the rails (the shuttle jams or lifts both wheels off): move the pull "
+            "point toward the wheels' height or reduce the friction",
+        )])
 
 
 _STATUS_TEXT = {

@@ -1,0 +1,124 @@
+"""Many launches at once: the compiled batch kernel (``numba.prange`` over
+designs) and :func:`simulate_designs`, which varies config fields of a base
+launcher and returns one row of inputs and summary per design.
+
+Each design runs the same compiled driver as :func:`uavlaunch.simulate`
+(default engine Rodas4, the base launcher's solver settings), without
+storing its time series, so memory stays flat in the number of designs.
+Every design either succeeds with its energy audit closed or carries its
+failure cause in the ``status`` column; a failed design has NaN results.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+from numba import njit, prange
+
+from . import params as P
+from .dynamics import GEOM_OK, geometry_check
+from .integrators import ACC_E0, ACC_E_END, N_ACC, ST_SEPARATED, initial_state, integrate
+from .packing import check_ranges, pack_values, vary
+from .summary import summary_columns
+
+# status codes of a design (integrator codes first, see integrators.ST_*)
+STATUS_NAMES = (
+    "ok",                 # 0: separated, energy audit closed
+    "t-end",              # 1: (not used by sweeps)
+    "no-separation",      # 2: no separation before solver.t_max
+    "max-steps",          # 3
+    "step-underflow",     # 4
+    "non-finite",         # 5
+    "left-rail",          # 6: no contact mode with all normals >= 0
+    "too-many-events",    # 7
+    "gas-state",          # 8: a pressure or gas mass became non-positive
+    "no-rest-mode",       # 9
+    "geometry-rest",      # 10: the shuttle cannot rest on the lower rail
+    "geometry-jam",       # 11: the shuttle jams under pull
+    "energy-audit",       # 12: the energy audit did not close
+)
+ST_GEOMETRY = 10
+ST_AUDIT = 12
+
+
+@njit(parallel=True, cache=True)
+def run_batch(Pm, method, rtol, atol, h0, t_max, max_steps, audit_limit):
+    """Integrate every row of the parameter matrix Pm in parallel.
+
+    Returns (status, steps, accumulators, initial states, final states)."""
+    n = Pm.shape[0]
+    status = np.empty(n, dtype=np.int64)
+    steps = np.zeros(n, dtype=np.int64)
+    acc = np.full((n, N_ACC), np.nan)
+    Y0 = np.full((n, P.N_STATES), np.nan)
+    Y1 = np.full((n, P.N_STATES), np.nan)
+    for i in prange(n):
+        p = Pm[i]
+        Y0[i] = initial_state(p)
+        code, _, _ = geometry_check(p)
+        if code != GEOM_OK:
+            status[i] = ST_GEOMETRY + code - 1
+            continue
+        out = integrate(p, method, rtol, atol, h0, t_max, max_steps, False, False)
+        st = out[8]
+        a = out[12]
+        if st == ST_SEPARATED:
+            residual = abs(a[ACC_E_END] - a[ACC_E0]) / a[ACC_E0]
+            if not residual <= audit_limit:
+                st = ST_AUDIT
+        status[i] = st
+        steps[i] = out[9]
+        acc[i] = a
+        Y1[i] = out[1][-1]
+    return status, steps, acc, Y0, Y1
+
+
+def simulate_designs(launcher, changes: Mapping[str, np.ndarray] | None = None, *,
+                     check: bool = True) -> pd.DataFrame:
+    """Simulate the base ``launcher`` with ``changes`` applied per design.
+
+    Parameters
+    ----------
+    launcher : Launcher
+        The base configuration; its solver settings apply to every design.
+    changes : mapping of config path -> array of SI values, one per design
+        e.g. ``{"tank.pressure_gauge": [6e5, 8e5], "payload.mass": [10, 20]}``
+        (see :func:`uavlaunch.packing.sweepable_paths`).
+    check : bool
+        Validate the ranges of the varied fields against the config rules
+        first (raises ConfigError).
+
+    Returns
+    -------
+    DataFrame with one row per design: the varied inputs (columns named by
+    config path, SI), ``status`` (see :data:`STATUS_NAMES`), the summary
+    quantities of ``uavlaunch run --format json`` (NaN where a design failed
+    or the quantity does not exist) with ``energy_*`` fractions, and ``steps``.
+    """
+    from .simulation import METHODS, audit_limit
+
+    changes = {k: np.asarray(v, dtype=float) for k, v in (changes or {}).items()}
+    if check and changes:
+        check_ranges(launcher, changes)
+    values, n = vary(launcher, changes)
+    Pm = pack_values(values, n)
+    s = launcher.solver
+    method = METHODS[s.method]
+    h0 = s.dt if s.method == "rk4" else min(1e-6, s.t_max)
+    status, steps, acc, Y0, Y1 = run_batch(Pm, method, s.rtol, s.atol, h0, s.t_max,
+                                           s.max_steps, audit_limit(s))
+    cols, _, _ = summary_columns(Pm, Y0, Y1, acc)
+    failed = status != 0
+    out = {k: v for k, v in changes.items()}
+    out["status"] = pd.Categorical(np.asarray(STATUS_NAMES)[status], categories=STATUS_NAMES)
+    for key, col in cols.items():
+        col = np.asarray(col)
+        if col.dtype.kind == "f":
+            col = np.where(failed, np.nan, col)
+        else:
+            col = np.where(failed, "", col)
+        out[key] = col
+    out["steps"] = steps
+    return pd.DataFrame(out)
