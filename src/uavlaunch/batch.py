@@ -19,7 +19,17 @@ from numba import njit, prange
 
 from . import params as P
 from .dynamics import GEOM_OK, geometry_check
-from .integrators import ACC_E0, ACC_E_END, N_ACC, ST_SEPARATED, initial_state, integrate
+from .integrators import (
+    ACC_E0,
+    ACC_E_END,
+    ACC_T_BREAK,
+    ACC_T_STICK,
+    N_ACC,
+    ST_NO_SEPARATION,
+    ST_SEPARATED,
+    initial_state,
+    integrate,
+)
 from .packing import check_ranges, pack_values, vary
 from .summary import summary_columns
 
@@ -38,9 +48,13 @@ STATUS_NAMES = (
     "geometry-rest",      # 10: the shuttle cannot rest on the lower rail
     "geometry-jam",       # 11: the shuttle jams under pull
     "energy-audit",       # 12: the energy audit did not close
+    "no-breakaway",       # 13: the pull never overcame static friction and slope
+    "stalled",            # 14: the shuttle came to rest on the rail before separation
 )
 ST_GEOMETRY = 10
 ST_AUDIT = 12
+ST_NO_BREAKAWAY = 13
+ST_STALLED = 14
 
 
 @njit(parallel=True, cache=True)
@@ -110,6 +124,9 @@ def simulate_designs(launcher, changes: Mapping[str, np.ndarray] | None = None, 
     status, steps, acc, Y0, Y1 = run_batch(Pm, method, s.rtol, s.atol, h0, s.t_max,
                                            s.max_steps, audit_limit(s))
     cols, _, _ = summary_columns(Pm, Y0, Y1, acc)
+    no_sep = status == ST_NO_SEPARATION
+    status = np.where(no_sep & np.isnan(acc[:, ACC_T_BREAK]), ST_NO_BREAKAWAY, status)
+    status = np.where(no_sep & np.isfinite(acc[:, ACC_T_STICK]), ST_STALLED, status)
     failed = status != 0
     out = {k: v for k, v in changes.items()}
     out["status"] = pd.Categorical(np.asarray(STATUS_NAMES)[status], categories=STATUS_NAMES)

@@ -78,7 +78,8 @@ ACC_SEP_EVENT = 7    # event code of the separation (-1 if none)
 ACC_E0 = 8           # total energy at t = 0 [J]
 ACC_E_END = 9        # total energy at the end [J]
 ACC_MAX_DE = 10      # max |E(t) - E(0)| over the stored points [J]
-N_ACC = 11
+ACC_T_STICK = 11     # first time the sliding shuttle came to rest (NaN if never) [s]
+N_ACC = 12
 
 
 @njit(cache=True)
@@ -209,12 +210,13 @@ def initial_state(p):
 
 
 @njit(cache=True)
-def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record):
+def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, h_max=np.inf):
     """Integrate one launch from valve opening to separation.
 
     Returns, in order: the stored points (t, y, stage, mode) at every accepted
     step and both sides of each event (only the last point unless
-    ``record``), the event log (code, t, state, mode after), the status
+    ``record``; steps are at most ``h_max`` long), the event log (code, t,
+    state, mode after), the status
     (ST_*), the counts (accepted steps, rejected steps, f evaluations), and
     the summary accumulators (ACC_*).
     """
@@ -235,6 +237,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record):
     acc[ACC_T_BREAK] = np.nan
     acc[ACC_T_LIFT] = np.nan
     acc[ACC_T_SEP] = np.nan
+    acc[ACC_T_STICK] = np.nan
     acc[ACC_SEP_EVENT] = -1.0
 
     y = initial_state(p)
@@ -303,7 +306,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record):
                 jacobian(t, y, f0, p, stage, mode, J, K, aux)
                 nfev += 7 if t < p[P.T_OPEN] else 6
                 need_jac = False
-            h_try = min(h, t_max - t)
+            h_try = min(h, h_max, t_max - t)
             err = _take_step(method, t, y, f0, h_try, p, stage, mode, K, J, LU, y1, aux,
                              rtol, atol)
             nfev += step_evals
@@ -385,6 +388,8 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record):
                 mode = shuttle_mode(p, flipped, mu, T)
             elif ev == EV_STICK:
                 y[P.S_V] = 0.0
+                if math.isnan(acc[ACC_T_STICK]):
+                    acc[ACC_T_STICK] = t
                 a_s = shuttle_contact(p, mode, p[P.MU_S], T)[0]
                 if a_s <= 0.0:
                     stage = P.STAGE_HELD

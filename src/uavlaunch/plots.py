@@ -199,3 +199,159 @@ def save_figures(result, directory, formats=("png",)) -> list[Path]:
             paths.append(path)
         fig.clear()  # not in pyplot's registry: cleared and dropped is closed
     return paths
+
+
+# round peak-acceleration levels [g] offered by envelope_chart
+_G_LEVELS = (2, 3, 5, 10, 15, 20, 30, 40, 50, 75, 100, 150, 200)
+
+
+def _grid_table(data, mass: str, pressure: str):
+    """``data`` as a DataFrame (an xarray Dataset is converted), checked to
+    cover a full grid of ``mass`` x ``pressure``."""
+    if hasattr(data, "to_dataframe") and hasattr(data, "data_vars"):  # xarray.Dataset
+        attrs = dict(data.attrs)
+        data = data.to_dataframe().reset_index()
+        data.attrs.update(attrs)
+    missing = [c for c in (mass, pressure, "launch_velocity") if c not in data.columns]
+    if missing:
+        raise ValueError(f"envelope_chart: data has no column(s) {', '.join(missing)}")
+    n_mass, n_pressure = data[mass].nunique(), data[pressure].nunique()
+    if n_mass < 2 or n_pressure < 2:
+        raise ValueError("envelope_chart: need at least 2 payload masses and 2 tank pressures")
+    if len(data) != n_mass * n_pressure or data.duplicated([mass, pressure]).any():
+        raise ValueError(f"envelope_chart: data is not a full {n_mass} x {n_pressure} grid "
+                         f"of {mass} x {pressure} (one row per pair)")
+    return data
+
+
+def envelope_chart(data, *, mass="payload.mass", pressure="tank.pressure_gauge",
+                   stall_speed=None, margin=1.15, g_levels=None, ax=None) -> Figure:
+    """A launcher's performance chart over payload mass and tank pressure.
+
+    Filled contours of the launch velocity [m/s] (with a colorbar) against
+    payload mass [kg] (x) and tank pressure [bar gauge] (y), overlaid with
+    labelled contour lines of the peak shuttle acceleration [g].
+
+    Parameters
+    ----------
+    data : DataFrame or xarray.Dataset
+        One row per design of a full grid of payload mass x tank pressure, as
+        returned by :func:`uavlaunch.batch.simulate_designs`: the columns
+        ``mass`` [kg] and ``pressure`` [Pa gauge], ``launch_velocity`` [m/s],
+        ``peak_acceleration_g`` [g] (optional) and ``status`` (optional; any
+        value but ``"ok"`` is a failed design, marked with a small x). A
+        Dataset with dims ``mass`` and ``pressure`` is converted with
+        ``to_dataframe()``. ``data.attrs["launcher"]``, if present, names the
+        launcher in the title.
+    mass, pressure : str
+        Column names of the payload mass [kg] and the tank gauge pressure [Pa].
+    stall_speed : float, optional
+        Stall speed of the aircraft [m/s]. If given, the stall-margin line
+        launch velocity = ``margin`` x ``stall_speed`` is drawn thick and
+        labelled, and the unsafe side (slower launches) is hatched.
+    margin : float
+        Required launch velocity as a multiple of the stall speed.
+    g_levels : sequence of float, optional
+        Peak acceleration levels [g] of the contour lines (default: round
+        values such as 5, 10, 15, 20, 30 g); levels outside the data's range
+        are dropped.
+    ax : Axes, optional
+        Where to draw (default: a new Figure); a colorbar is added beside it.
+
+    Returns
+    -------
+    The Figure.
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    from matplotlib.ticker import MaxNLocator
+
+    df = _grid_table(data, mass, pressure)
+    fig, (ax,) = _axes(ax, 1, (7.5, 5.2))
+
+    def grid(column):
+        table = df.pivot(index=pressure, columns=mass, values=column)
+        return np.ma.masked_invalid(table.to_numpy(dtype=float)), table
+
+    velocity, table = grid("launch_velocity")
+    x = table.columns.to_numpy(dtype=float)
+    y = table.index.to_numpy(dtype=float) / _SCALE["tank_pressure_gauge"][0]
+    if velocity.count() == 0:
+        raise ValueError("envelope_chart: no design has a launch velocity")
+    v_min, v_max = float(velocity.min()), float(velocity.max())
+
+    # launch velocity: filled contours on round levels covering the data
+    levels = MaxNLocator(nbins=12, steps=[1, 2, 2.5, 5, 10]).tick_values(v_min, v_max)
+    filled = ax.contourf(x, y, velocity, levels=levels, cmap="YlGnBu", zorder=1)
+    cbar = fig.colorbar(filled, ax=ax, pad=0.02)
+    cbar.set_label("launch velocity [m/s]")
+
+    handles = []
+    # peak acceleration: labelled lines
+    if "peak_acceleration_g" in df.columns:
+        accel, _ = grid("peak_acceleration_g")
+        if accel.count():
+            a_min, a_max = float(accel.min()), float(accel.max())
+            wanted = _G_LEVELS if g_levels is None else g_levels
+            g = sorted({float(v) for v in wanted if a_min < v < a_max})
+            if g_levels is None and len(g) < 2:
+                g = [v for v in MaxNLocator(nbins=5).tick_values(a_min, a_max)
+                     if a_min < v < a_max]
+            if g:
+                lines = ax.contour(x, y, accel, levels=g, colors="0.15", linewidths=0.9,
+                                   linestyles="--", zorder=3)
+                labels = ax.clabel(lines, fmt=lambda v: f"{v:g} g", fontsize=8,
+                                   inline_spacing=3)
+                for text in labels:
+                    text.set_bbox(dict(boxstyle="round,pad=0.15", fc="white", ec="none",
+                                       alpha=0.75))
+                handles.append(Line2D([], [], color="0.15", lw=0.9, ls="--",
+                                      label="peak acceleration [g]"))
+
+    # stall margin: thick line, hatched unsafe side
+    if stall_speed is not None:
+        v_req = margin * stall_speed
+        text = f"{margin:g} × V$_\\mathrm{{stall}}$ = {v_req:.1f} m/s"
+        if v_req > v_min:
+            unsafe = ax.contourf(x, y, velocity, levels=[v_min - 1.0, v_req],
+                                 colors=[(1.0, 1.0, 1.0, 0.35)], hatches=["///"], zorder=2)
+            unsafe.set_hatchcolor((0.55, 0.0, 0.0, 0.45))
+            unsafe.set_linewidth(0)
+            handles.append(Patch(facecolor=(1.0, 1.0, 1.0, 0.35),
+                                 edgecolor=(0.55, 0.0, 0.0, 0.45), hatch="///",
+                                 label=f"below {margin:g} × V$_\\mathrm{{stall}}$ (unsafe)"))
+        handles.append(Line2D([], [], color="C3", lw=2.8, label=text))
+        if v_min < v_req < v_max:
+            stall = ax.contour(x, y, velocity, levels=[v_req], colors="C3", linewidths=2.8,
+                               zorder=4)
+            labels = ax.clabel(stall, fmt={v_req: text}, fontsize=9, inline_spacing=4)
+            for label in labels:
+                label.set_fontweight("bold")
+                label.set_bbox(dict(boxstyle="round,pad=0.2", fc="white", ec="C3",
+                                    lw=0.8, alpha=0.9))
+
+    # failed designs
+    if "status" in df.columns:
+        failed = (df["status"].astype(str) != "ok").to_numpy()
+    else:
+        failed = ~np.isfinite(df["launch_velocity"].to_numpy(dtype=float))
+    if failed.any():
+        (marks,) = ax.plot(df[mass].to_numpy(dtype=float)[failed],
+                           df[pressure].to_numpy(dtype=float)[failed]
+                           / _SCALE["tank_pressure_gauge"][0],
+                           "x", color="k", ms=5, mew=1.2, ls="none", zorder=5, clip_on=False,
+                           label=f"failed design ({int(failed.sum())})")
+        handles.append(marks)
+
+    ax.set_xlabel("payload mass [kg]")
+    ax.set_ylabel("tank pressure [bar gauge]")
+    ax.set_xlim(x[0], x[-1])
+    ax.set_ylim(y[0], y[-1])
+    if handles:
+        # below the axes: inside, it would hide contour labels
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.11),
+                  ncol=min(len(handles), 3), fontsize=8, frameon=False)
+    launcher = df.attrs.get("launcher")
+    title = "launch envelope: launch velocity and peak acceleration"
+    ax.set_title(f"{launcher} {title}" if launcher else title.capitalize(), fontsize=10)
+    return fig

@@ -8,6 +8,7 @@ its arrays into an immutable :class:`~uavlaunch.results.LaunchResult`.
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -17,9 +18,12 @@ from .config import ConfigError, Launcher
 from .contact import MODE_NAMES
 from .dynamics import GEOM_JAM, GEOM_REST, geometry_check
 from .integrators import (
+    ACC_T_BREAK,
+    ACC_T_STICK,
     METHOD_DOPRI5,
     METHOD_RK4,
     METHOD_RODAS4,
+    ST_NO_SEPARATION,
     ST_SEPARATED,
     ST_T_END,
     auxiliary_series,
@@ -131,9 +135,16 @@ def simulate(launcher: Launcher, *, t_end: float | None = None):
     wall = time.perf_counter() - wall
     T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, n_acc, n_rej, nfev, acc = out
     if status not in (ST_SEPARATED, ST_T_END):
+        reason = _STATUS_TEXT.get(int(status), f"integration failed (status {status})")
+        if status == ST_NO_SEPARATION and math.isnan(acc[ACC_T_BREAK]):
+            reason = ("no breakaway before solver.t_max: the pull never overcame static friction "
+                      "and the slope (the launcher is too weak for this load)")
+        elif status == ST_NO_SEPARATION and math.isfinite(acc[ACC_T_STICK]):
+            reason = (f"stalled: the shuttle came to rest on the rail at t = "
+                      f"{acc[ACC_T_STICK]:.4g} s, x = {Y[-1, P.S_X]:.4g} m, before any "
+                      "separation (the pull only balances friction and slope)")
         raise SimulationError(
-            _STATUS_TEXT.get(int(status), f"integration failed (status {status})")
-            + f"; contact mode {MODE_NAMES[int(mode[-1])]}",
+            reason + f"; contact mode {MODE_NAMES[int(mode[-1])]}",
             float(T[-1]), STAGE_NAMES[int(stage[-1])], _state_dict(Y[-1]),
         )
     aux = auxiliary_series(p, T, Y, stage, mode)
