@@ -49,6 +49,17 @@ SUMMARY_KEYS = (
     "energy_audit_residual",    # (E(end) - E(0)) / E(0)
 )
 
+# SI unit of every numeric summary quantity ("" = pure number)
+SUMMARY_UNITS = {
+    "launch_velocity": "m/s", "separation_time": "s", "separation_position": "m",
+    "breakaway_time": "s", "wheel_lift_time": "s", "peak_acceleration_g": "",
+    "peak_pull_force": "N", "max_friction_force": "N", "tank_pressure_final": "Pa",
+    "cylinder_pressure_final": "Pa", "air_mass_used": "kg", "energy_audit_residual": "",
+    "peak_acceleration": "m/s^2", "peak_cylinder_pressure": "Pa",
+    "tank_pressure_final_gauge": "Pa", "cylinder_pressure_final_gauge": "Pa",
+    "payload_kinetic_energy": "J",
+}
+
 ENERGY_FINAL_KEYS = (
     "tank_gas", "cylinder_gas", "payload_kinetic", "shuttle_kinetic", "potential",
     "rail_friction", "atmosphere", "transmission_loss", "inlet_jet_work",
