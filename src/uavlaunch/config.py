@@ -508,6 +508,10 @@ class Solver(_Section):
     dt: quantity("s", "time step (rk4)", gt=0) = 1e-5
     t_max: quantity("s", "end time if no separation happens before", gt=0) = 5.0
     max_steps: int = Field(default=2_000_000, gt=0, description="step limit")
+    max_step: quantity(
+        "s", "longest step the adaptive methods may take (none: no limit); set it to get "
+        "a finer time series, e.g. to compare with measured samples", gt=0, optional=True,
+    ) = None
     max_energy_residual: quantity(
         "", "a run whose energy audit residual |E(end) - E(0)| / E(0) exceeds this "
         "is reported as failed (model.md section 8): the integration was too coarse",

@@ -131,7 +131,9 @@ def simulate(launcher: Launcher, *, t_end: float | None = None):
     h0 = s.dt if method == METHOD_RK4 else min(1e-6, s.t_max)
     t_max = s.t_max if t_end is None else float(t_end)
     wall = time.perf_counter()
-    out = integrate(p, method, s.rtol, s.atol, h0, t_max, s.max_steps, t_end is not None, True)
+    h_max = math.inf if s.max_step is None else s.max_step
+    out = integrate(p, method, s.rtol, s.atol, h0, t_max, s.max_steps, t_end is not None, True,
+                    h_max)
     wall = time.perf_counter() - wall
     T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, n_acc, n_rej, nfev, acc = out
     if status not in (ST_SEPARATED, ST_T_END):
