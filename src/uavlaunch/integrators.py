@@ -103,6 +103,27 @@ def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux,
 
 
 @njit(cache=True)
+def _illinois_point(s_lo, g_lo, s_hi, g_hi):
+    """Next trial of the Illinois method: the secant through the bracket
+    ends, or its middle if that falls outside."""
+    s = (s_lo * g_hi - s_hi * g_lo) / (g_hi - g_lo)
+    return s if s_lo < s < s_hi else 0.5 * (s_lo + s_hi)
+
+
+@njit(cache=True)
+def _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side):
+    """Shrink the bracket [s_lo (g > 0), s_hi (g <= 0)] with the trial (s, gs);
+    halve the kept end's value when the same end moves twice (Illinois)."""
+    if gs <= 0.0:
+        if side == -1:
+            g_lo *= 0.5
+        return s_lo, g_lo, s, gs, -1
+    if side == 1:
+        g_hi *= 0.5
+    return s, gs, s_hi, g_hi, 1
+
+
+@njit(cache=True)
 def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g):
     """Root of event ``ev`` on Rodas4's dense output of the last step, as a
     step size in (0, h] (Illinois method; only f evaluations, no steps)."""
@@ -111,23 +132,11 @@ def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g)
     for _ in range(60):
         if s_hi - s_lo <= 1e-13:
             break
-        s = (s_lo * g_hi - s_hi * g_lo) / (g_hi - g_lo)
-        if not (s_lo < s < s_hi):
-            s = 0.5 * (s_lo + s_hi)
+        s = _illinois_point(s_lo, g_lo, s_hi, g_hi)
         dense_output(y, y1, K, s, ys)
         evaluate(t + s * h, ys, p, stage, mode, fs, aux)
         event_functions(t + s * h, ys, p, stage, aux, g)
-        gs = g[ev]
-        if gs <= 0.0:
-            s_hi, g_hi = s, gs
-            if side == -1:
-                g_lo *= 0.5
-            side = -1
-        else:
-            s_lo, g_lo = s, gs
-            if side == 1:
-                g_hi *= 0.5
-            side = 1
+        s_lo, g_lo, s_hi, g_hi, side = _illinois_update(s, g[ev], s_lo, g_lo, s_hi, g_hi, side)
     return s_hi * h
 
 
@@ -156,24 +165,13 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
         if s_hi - s_lo <= tol_s:
             break
         if s < 0.0:
-            s = (s_lo * g_hi - s_hi * g_lo) / (g_hi - g_lo)
-            if not (s_lo < s < s_hi):
-                s = 0.5 * (s_lo + s_hi)
+            s = _illinois_point(s_lo, g_lo, s_hi, g_hi)
         gs = _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux, g,
                           rtol, atol)
         trials += 1
         if abs(gs) <= tol_g:
             return s, trials
-        if gs <= 0.0:
-            s_hi, g_hi = s, gs
-            if side == -1:
-                g_lo *= 0.5
-            side = -1
-        else:
-            s_lo, g_lo = s, gs
-            if side == 1:
-                g_hi *= 0.5
-            side = 1
+        s_lo, g_lo, s_hi, g_hi, side = _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side)
         s = -1.0
     return s_hi, trials
 
