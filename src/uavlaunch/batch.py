@@ -114,9 +114,9 @@ def simulate_designs(launcher, changes: Mapping[str, np.ndarray] | None = None, 
     from .simulation import METHODS, audit_limit
 
     changes = {k: np.asarray(v, dtype=float) for k, v in (changes or {}).items()}
+    values, n = vary(launcher, changes)  # checks the paths first
     if check and changes:
         check_ranges(launcher, changes)
-    values, n = vary(launcher, changes)
     Pm = pack_values(values, n)
     s = launcher.solver
     method = METHODS[s.method]

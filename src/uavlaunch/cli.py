@@ -1,5 +1,5 @@
-"""The ``uavlaunch`` command line: run a launcher file, write a starter file,
-print the configuration schema.
+"""The ``uavlaunch`` command line: run a launcher file, sweep designs around
+it, write a starter file, print the configuration schema.
 
 Exit codes: 0 success; 1 unexpected failure (for example an output file that
 cannot be written); 2 invalid input (bad configuration or ``--set``, missing
@@ -14,7 +14,7 @@ import json
 import math
 import sys
 from collections.abc import Iterator, Mapping
-from contextlib import contextmanager, nullcontext
+from contextlib import contextmanager, nullcontext, suppress
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -31,6 +31,7 @@ from .config import (
     json_schema,
     launcher_from_dict,
 )
+from .summary import SUMMARY_KEYS as _SUMMARY_NUMBERS
 
 __all__ = ["EXIT_FAILURE", "EXIT_INVALID", "EXIT_SIMULATION", "SUMMARY_KEYS", "app", "main"]
 
@@ -38,22 +39,7 @@ EXIT_FAILURE = 1
 EXIT_INVALID = 2
 EXIT_SIMULATION = 3
 
-SUMMARY_KEYS = (
-    "launch_velocity",
-    "separation_time",
-    "separation_position",
-    "separation_reason",
-    "breakaway_time",
-    "wheel_lift_time",
-    "peak_acceleration_g",
-    "peak_pull_force",
-    "max_friction_force",
-    "tank_pressure_final",
-    "cylinder_pressure_final",
-    "air_mass_used",
-    "energy_audit_residual",
-    "energy",
-)
+SUMMARY_KEYS = (*_SUMMARY_NUMBERS, "energy")
 """The keys that open the ``run --format json`` object, in this order."""
 
 OUTPUT_SUFFIXES = (".csv", ".parquet", ".pq", ".json")
@@ -291,6 +277,201 @@ def schema() -> None:
         text = json.dumps(json_schema(), indent=2)
     sys.stdout.write(text + "\n")
     sys.stdout.flush()
+
+
+class SampleMethod(enum.StrEnum):
+    random = "random"
+    lhs = "lhs"
+
+
+def _assignments(option: str, items: list[str] | None) -> dict[str, str]:
+    """``PATH=SPEC`` items of a repeatable option, in order; one per path."""
+    out: dict[str, str] = {}
+    for item in items or []:
+        path, sep, spec = item.partition("=")
+        path, spec = path.strip(), spec.strip()
+        if not sep or not path or not spec:
+            raise _fail(EXIT_INVALID, f"{option} {item!r}: expected PATH=SPEC, "
+                        f"e.g. {option} tank.pressure_gauge=4:12:9bar")
+        if path in out:
+            raise _fail(EXIT_INVALID, f"{option} {path}: given twice")
+        out[path] = spec
+    return out
+
+
+@app.command(name="sweep")
+def sweep_command(
+    config: Annotated[
+        Path,
+        typer.Argument(
+            metavar="CONFIG", help="Base launcher file (.toml, .yaml or .yml).",
+            show_default=False,
+        ),
+    ],
+    out: Annotated[
+        Path,
+        typer.Option(
+            "--out", "-o", metavar="DIR",
+            help="Output directory (a Parquet dataset, e.g. sweep.parquet).",
+            show_default=False,
+        ),
+    ],
+    vary: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--vary", metavar="PATH=START:STOP:COUNT[unit]",
+            help="A grid axis, e.g. --vary tank.pressure_gauge=4:12:9bar (9 values from 4 to "
+            "12 bar), or one value (8bar) or a list (4,6,8bar); repeatable, full factorial.",
+            show_default=False,
+        ),
+    ] = None,
+    sample_method: Annotated[
+        SampleMethod | None,
+        typer.Option("--sample", help="Sample --range fields instead of a grid.",
+                     show_default=False),
+    ] = None,
+    n: Annotated[
+        int | None,
+        typer.Option("--n", min=1, help="Number of sample points (with --sample).",
+                     show_default=False),
+    ] = None,
+    seed: Annotated[
+        int | None,
+        typer.Option("--seed", min=0, help="Seed of the sample (random if not given; recorded).",
+                     show_default=False),
+    ] = None,
+    ranges: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--range", metavar="PATH=LOW:HIGH[unit]",
+            help="A sampled field and its range, e.g. --range payload.mass=5:45kg (repeatable).",
+            show_default=False,
+        ),
+    ] = None,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Continue the sweep in DIR: compute missing chunks.")
+    ] = False,
+    chunk_size: Annotated[
+        int | None,
+        typer.Option("--chunk-size", min=1, show_default=False,
+                     help="Cases per chunk (one file, one task) [default: 2000; with --resume: "
+                     "the directory's]."),
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", min=1, help="Run on a local dask cluster of N processes.",
+                     show_default=False),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option("--scheduler", metavar="ADDR",
+                     help="Run on the dask scheduler at ADDR (tcp://host:port).",
+                     show_default=False),
+    ] = None,
+    sets: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--set", metavar="SECTION.KEY=VALUE",
+            help="Override one setting of the base launcher (repeatable).", show_default=False,
+        ),
+    ] = None,
+    progress: Annotated[
+        bool, typer.Option("--progress/--no-progress", help="Show a progress bar on stderr.")
+    ] = True,
+) -> None:
+    """Simulate a grid or a sample of designs around CONFIG, written chunk by chunk to DIR."""
+    import time
+
+    from . import sweep as sw
+
+    grid_specs = _assignments("--vary", vary)
+    range_specs = _assignments("--range", ranges)
+    if sample_method is None:
+        if range_specs:
+            raise _fail(EXIT_INVALID, "--range needs --sample random|lhs (a grid uses --vary)")
+        if n is not None or seed is not None:
+            raise _fail(EXIT_INVALID, "--n and --seed need --sample random|lhs")
+        if not grid_specs:
+            raise _fail(EXIT_INVALID, "nothing to vary: give --vary PATH=SPEC "
+                        "(or --sample with --range)")
+        specs, method = grid_specs, None
+    else:
+        if grid_specs:
+            raise _fail(EXIT_INVALID, "--vary and --sample do not mix: sample with --range "
+                        "(fix other fields with --set)")
+        if not range_specs:
+            raise _fail(EXIT_INVALID, f"--sample {sample_method}: give the fields to sample "
+                        "with --range PATH=LOW:HIGH[unit]")
+        if n is None:
+            raise _fail(EXIT_INVALID, f"--sample {sample_method}: give the number of points "
+                        "with --n")
+        specs, method = range_specs, str(sample_method)
+    if workers is not None and scheduler is not None:
+        raise _fail(EXIT_INVALID, "give --workers or --scheduler, not both")
+
+    with _reported_errors(str(config)):
+        data = _read_file(config)
+        if not isinstance(data, Mapping):
+            launcher_from_dict(data)  # raises the ConfigError that names the problem
+        if sets:
+            data = apply_overrides(data, sets)
+        launcher = launcher_from_dict(data)
+
+    if chunk_size is None:
+        chunk_size = 2000
+        if resume and (out / sw.MANIFEST).is_file():
+            with suppress(sw.SweepOutputError, KeyError, TypeError, ValueError):
+                chunk_size = int(sw.read_manifest(out)["chunk_size"])
+
+    t0 = time.perf_counter()
+    with _reported_errors(str(config)):
+        try:
+            df = sw.sweep(
+                launcher, specs, sample=method, n=n, seed=seed, out=out,
+                chunk_size=chunk_size, resume=resume, scheduler=scheduler, workers=workers,
+                progress=progress,
+            )
+        except ConfigError as exc:
+            raise _fail(EXIT_INVALID, f"invalid sweep:\n{exc}") from None
+        except sw.SweepOutputError as exc:
+            raise _fail(EXIT_INVALID, str(exc)) from None
+        except sw.SweepError as exc:
+            raise _fail(EXIT_SIMULATION, f"sweep failed: {exc}\n(the finished chunks are kept "
+                        f"in {out}; rerun with --resume)") from None
+        except KeyboardInterrupt:
+            raise _fail(130, f"interrupted (the finished chunks are kept in {out}; rerun "
+                        "with --resume)") from None
+    _say(_sweep_summary(df, time.perf_counter() - t0))
+
+
+def _sweep_summary(df: Any, wall: float) -> str:
+    """A few lines: cases, how many of each status, wall time, rate, where written."""
+    manifest = df.attrs.get("uavlaunch", {})
+    spec = manifest.get("sweep", {})
+    run_info = df.attrs.get("sweep_run", {})
+    if spec.get("method") == "grid":
+        shape = " x ".join(str(len(v)) for v in spec["vary"].values())
+        what = f"{shape} grid over {', '.join(spec['vary'])}"
+    else:
+        what = (f"{spec.get('method')} sample of {', '.join(spec.get('vary', {}))}, "
+                f"seed {spec.get('seed')}")
+    computed = run_info.get("cases_computed", len(df))
+    lines = [f"Sweep: {len(df)} cases ({what})"]
+    counts = df["status"].value_counts(sort=True)
+    lines.append("  status        " + ", ".join(f"{k} {v}" for k, v in counts.items() if v))
+    ok = df[df["status"] == "ok"]
+    if len(ok):
+        v = ok["launch_velocity"]
+        lines.append(f"  launch speed  {v.min():.4g} .. {v.max():.4g} m/s (ok cases)")
+    rate = computed / wall if wall > 0 else float("nan")
+    lines.append(f"  wall time     {wall:.3g} s, {computed} cases computed ({rate:,.0f} cases/s)")
+    if run_info.get("chunks_skipped"):
+        lines.append(f"  resumed       {run_info['chunks_skipped']} chunks were already done, "
+                     f"{run_info['chunks_computed']} computed now")
+    n_files = manifest.get("chunks", 0)
+    lines.append(f"wrote {run_info.get('out')} ({n_files} chunk file{'s' * (n_files != 1)} "
+                 f"+ _manifest.json)")
+    return "\n".join(lines)
 
 
 def main() -> None:

@@ -17,7 +17,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from . import params as P
-from .config import ConfigError, Launcher
+from .config import NO_VALUE, ConfigError, Launcher
 from .gas import nozzle_constants
 
 
@@ -176,8 +176,8 @@ def vary(launcher: Launcher, changes: Mapping[str, np.ndarray]) -> tuple[dict, i
     n = None
     for path, values in changes.items():
         if path not in allowed:
-            raise ConfigError([(path, "(varied)", "cannot be varied; variable fields: "
-                                + ", ".join(allowed))])
+            raise ConfigError([(path, NO_VALUE, "is not a field that can be varied; "
+                                "these can: " + ", ".join(allowed))])
         size = np.asarray(values).shape[0]
         if n is not None and size != n:
             raise ValueError(f"{path}: {size} values, but other fields have {n}")
@@ -196,7 +196,8 @@ def vary(launcher: Launcher, changes: Mapping[str, np.ndarray]) -> tuple[dict, i
         elif path == "valve.discharge_coefficient":
             d = base_valve.diameter
             if d is None:
-                raise ConfigError([(path, "(varied)", "the base valve is not given by diameter")])
+                raise ConfigError([(path, NO_VALUE, "can be varied only when the base valve "
+                                    "is given by diameter")])
             v["valve.effective_area"] = arr * np.pi * d**2 / 4.0
         elif path == "valve.kv":
             v["valve.effective_area"] = arr * _kv_area(launcher, 1.0)  # linear in kv
