@@ -139,7 +139,7 @@ def test_pl40_example_loads_with_si_values():
     assert launcher.model.friction == "pull-coupled"
     assert launcher.model.inlet_momentum is False
     assert (launcher.solver.method, launcher.solver.rtol, launcher.solver.atol) == (
-        "adaptive", 1e-8, 1e-8,
+        "rodas4", 1e-8, 1e-8,
     )
     assert launcher.solver.t_max == 2.0
 

@@ -474,6 +474,16 @@ def _sweep_summary(df: Any, wall: float) -> str:
     return "\n".join(lines)
 
 
+def _register_commands() -> None:
+    """Commands that live in their own modules (design studies)."""
+    from . import commands_design
+
+    commands_design.register(app)
+
+
+_register_commands()
+
+
 def main() -> None:
     """Console-script entry point (``uavlaunch``, ``python -m uavlaunch``)."""
     try:

@@ -1,0 +1,381 @@
+"""The ``uavlaunch size`` and ``uavlaunch validate`` commands.
+
+Added to the command-line app by ``register(app)`` (``cli.py`` does it), so
+they share its exit codes and error handling: 0 success (for ``size`` also
+an answer "no value works", printed with its reason), 2 invalid input,
+3 failed simulation, 1 unexpected; for ``validate`` 1 also means that a
+check failed. Messages go to stderr as ``error: ...``, never a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+__all__ = ["register"]
+
+_SETS_HELP = "Override one setting of the launcher, e.g. --set tank.volume='50 L' (repeatable)."
+
+
+def _out_console():
+    """A console on the current stdout; wide when not a terminal (pipes,
+    tests) so that tables do not wrap."""
+    from rich.console import Console
+
+    console = Console(soft_wrap=True, highlight=False)
+    if not console.is_terminal:
+        console.width = 160
+    return console
+
+
+def _load(config: Path | None, sets: list[str] | None):
+    """The launcher from CONFIG (or the reference example) with --set applied;
+    raises ConfigError (the caller reports it)."""
+    from .config import _read_file, apply_overrides, example_toml, launcher_from_dict
+
+    if config is None:
+        repo_example = Path(__file__).resolve().parents[2] / "examples" / "pl40_class.toml"
+        if repo_example.is_file():
+            config = repo_example
+        else:
+            import tomllib
+
+            data = tomllib.loads(example_toml())
+            return launcher_from_dict(apply_overrides(data, sets or []), source="example")
+    data = _read_file(config)
+    if not isinstance(data, Mapping):
+        launcher_from_dict(data)  # raises the ConfigError that names the problem
+    if sets:
+        data = apply_overrides(data, sets)
+    return launcher_from_dict(data, source=str(config))
+
+
+def _write_json(path: Path, obj: Any) -> None:
+    from . import cli
+
+    try:
+        if path.parent != Path():
+            path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(obj, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    except OSError as exc:
+        raise cli._fail(cli.EXIT_FAILURE, f"cannot write {path}: {exc.strerror}") from None
+
+
+def _check_json_path(path: Path | None) -> None:
+    from . import cli
+
+    if path is not None and path.suffix.lower() != ".json":
+        raise cli._fail(cli.EXIT_INVALID, f"--out {path}: the report is JSON, give a path "
+                        "ending in .json")
+
+
+# --------------------------------------------------------------------------
+# size
+
+
+def _parse_assignment(option: str, item: str) -> tuple[str, str]:
+    from . import cli
+
+    path, sep, spec = item.partition("=")
+    path, spec = path.strip(), spec.strip()
+    if not sep or not path or not spec:
+        raise cli._fail(cli.EXIT_INVALID, f"{option} {item!r}: expected PATH=VALUE")
+    return path, spec
+
+
+def size_command(
+    config: Annotated[
+        Path,
+        typer.Argument(metavar="CONFIG", help="Base launcher file (.toml, .yaml or .yml).",
+                       show_default=False),
+    ],
+    vary: Annotated[
+        str,
+        typer.Option("--vary", metavar="PATH=LOW:HIGH[unit]",
+                     help="The design variable and its range, e.g. "
+                     "--vary tank.pressure_gauge=1:12bar.", show_default=False),
+    ],
+    target: Annotated[
+        str,
+        typer.Option("--target", metavar="CONDITION",
+                     help="The condition to meet, e.g. --target 'launch_velocity >= 1.15*16 m/s'.",
+                     show_default=False),
+    ],
+    limits: Annotated[
+        list[str] | None,
+        typer.Option("--limit", metavar="CONDITION",
+                     help="A condition that must also hold, e.g. --limit "
+                     "'peak_acceleration_g <= 10' (repeatable).", show_default=False),
+    ] = None,
+    goal: Annotated[
+        str | None,
+        typer.Option("--goal", metavar="min|max",
+                     help="min/max: the smallest/largest feasible value (default: the value "
+                     "where the target is met exactly).", show_default=False),
+    ] = None,
+    at: Annotated[
+        list[str] | None,
+        typer.Option("--at", metavar="PATH=VALUE",
+                     help="Fix another design value first, e.g. --at payload.mass=25kg (works "
+                     "when the payload is given as parts; repeatable).", show_default=False),
+    ] = None,
+    sets: Annotated[
+        list[str] | None,
+        typer.Option("--set", metavar="SECTION.KEY=VALUE", help=_SETS_HELP, show_default=False),
+    ] = None,
+    n_scan: Annotated[
+        int, typer.Option("--n-scan", min=3, help="Number of values scanned before refining.")
+    ] = 33,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print the result as one JSON object.")
+    ] = False,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", "-o", metavar="FILE.json",
+                     help="Write inputs, version, config and result as JSON.",
+                     show_default=False),
+    ] = None,
+) -> None:
+    """Solve for one design variable so that a target is met within limits.
+
+    Example: what tank pressure launches a 25 kg UAV at 1.15 x its 16 m/s
+    stall speed without exceeding 10 g?
+
+    \b
+        uavlaunch size examples/pl40_class.toml --vary tank.pressure_gauge=1:12bar
+        --at payload.mass=25kg --target 'launch_velocity >= 1.15*16 m/s'
+        --limit 'peak_acceleration_g <= 10'
+    """
+    from . import cli
+    from .config import ConfigError
+    from .sizing import SizingError, check_variable, size
+    from .sweep import parse_range, parse_values
+
+    _check_json_path(out)
+    if goal is not None and goal not in ("min", "max"):
+        raise cli._fail(cli.EXIT_INVALID, f"--goal {goal!r}: use min or max")
+    variable, range_spec = _parse_assignment("--vary", vary)
+    fixed = [_parse_assignment("--at", item) for item in at or []]
+
+    with cli._reported_errors(str(config)):
+        launcher = _load(config, sets)
+        try:
+            check_variable(launcher, variable)
+            low, high = parse_range(variable, range_spec)
+            changes = {}
+            for path, spec in fixed:
+                values = parse_values(path, spec)
+                if len(values) != 1:
+                    raise cli._fail(cli.EXIT_INVALID, f"--at {path}={spec}: give one value")
+                changes[path] = float(values[0])
+            if changes:
+                from .packing import launcher_at
+
+                launcher = launcher_at(launcher, changes)
+            result = size(launcher, variable, low, high, target=target, limits=limits or [],
+                          goal=goal, n_scan=n_scan)
+        except ConfigError as exc:
+            raise cli._fail(cli.EXIT_INVALID, f"invalid sizing question:\n{exc}") from None
+        except SizingError as exc:
+            raise cli._fail(cli.EXIT_INVALID, f"invalid sizing question: {exc}") from None
+
+    data = result.to_dict(scan=False)
+    data["inputs"]["config_file"] = str(config)
+    data["inputs"]["at"] = dict(fixed)
+    if out is not None:
+        full = result.to_dict(scan=True)
+        full["inputs"] = data["inputs"]
+        _write_json(out, full)
+    if as_json:
+        sys.stdout.write(json.dumps(data, indent=2, allow_nan=False) + "\n")
+        sys.stdout.flush()
+    else:
+        _print_sizing(result)
+    if out is not None:
+        cli._say(f"wrote {out}", err=as_json)
+
+
+def _print_sizing(result) -> None:
+    from rich.table import Table
+
+    console = _out_console()
+    if not result.feasible:
+        console.print(f"No value of {result.variable} in "
+                      f"[{result.format(result.low)}, {result.format(result.high)}] works.",
+                      markup=False)
+        console.print(result.message, markup=False)
+        return
+    console.print(f"{result.variable} = {result.format(result.value, 7)}", markup=False)
+    console.print(result.message, markup=False)
+    checks = Table(title="Conditions simulated at the answer", title_justify="left")
+    for col in ("condition", "value", "margin", "holds"):
+        checks.add_column(col, justify="left" if col == "condition" else "right")
+    for c in result.checks:
+        checks.add_row(c["condition"], f"{c['value']:.6g}", f"{c['margin']:.3g}",
+                       "yes" if c["holds"] else "NO")
+    console.print(checks)
+    s = result.summary
+    rows = Table(title="Launch at the answer", title_justify="left", show_header=False)
+    rows.add_column()
+    rows.add_column(justify="right")
+    rows.add_row("launch velocity", f"{s.launch_velocity:.4g} m/s")
+    rows.add_row("peak acceleration", f"{s.peak_acceleration_g:.4g} g")
+    rows.add_row("peak pull force", f"{s.peak_pull_force:.4g} N")
+    rows.add_row("max rail friction", f"{s.max_friction_force:.4g} N")
+    rows.add_row("separation", f"{s.separation_reason} at t = {s.separation_time:.4g} s")
+    rows.add_row("air used", f"{s.air_mass_used:.4g} kg")
+    console.print(rows)
+
+
+# --------------------------------------------------------------------------
+# validate
+
+
+def _pf(passed: bool) -> str:
+    return "PASS" if passed else "FAIL"
+
+
+def _num(x: Any, spec: str, suffix: str = "") -> str:
+    """A number formatted with ``spec`` (``"-"`` for a missing one)."""
+    return "-" if x is None else f"{x:{spec}}{suffix}"
+
+
+def _print_validation(results: Mapping[str, Any], source: str) -> None:
+    from rich.table import Table
+
+    console = _out_console()
+    console.print(f"Validation of {source}", markup=False)
+    pub = results["published"]
+    points = ", ".join(f"{p['mass']:g} kg -> {p['velocity']:g} m/s" for p in pub["points"])
+    console.print(f"Published points: {points} ({pub['source']})", markup=False)
+    console.print(f"Calibration: {results['rationale']}", markup=False)
+
+    t = Table(title="1. Calibrate to ONE published point, predict the other",
+              title_justify="left")
+    for col in ("parameter", "assumed", "calibrated on", "fitted", "reproduced", "d ln v/d ln x",
+                "predicted", "published", "error", "check"):
+        t.add_column(col, justify="left" if col in ("parameter", "calibrated on") else "right")
+    for r in results["calibration"]:
+        t.add_row(
+            f"{r['parameter']} ({r['role']})", r["assumed_text"],
+            f"{r['calibrated_on_mass']:g} kg -> {r['calibrated_on_velocity']:g} m/s",
+            r["fitted_text"], _num(r["reproduced_velocity"], ".6g", " m/s"),
+            _num(r["sensitivity"], ".3g"),
+            f"{r['predicted_mass']:g} kg: " + _num(r["predicted_velocity"], ".4g", " m/s"),
+            f"{r['published_velocity']:g} m/s", _num(r["prediction_error_pct"], "+.2f", " %"),
+            _pf(r["passed"]),
+        )
+    console.print(t)
+    for r in results["calibration"]:
+        if r.get("note"):
+            console.print(f"  {r['parameter']} on {r['calibrated_on_mass']:g} kg: {r['note']}",
+                          markup=False)
+    u = Table(title="   reference: as assumed, nothing fitted",
+              title_justify="left")
+    for col in ("payload", "predicted", "published", "error"):
+        u.add_column(col, justify="right")
+    for r in results["uncalibrated"]:
+        u.add_row(f"{r['mass']:g} kg", _num(r["predicted_velocity"], ".4g", " m/s"),
+                  f"{r['published_velocity']:g} m/s", _num(r["error_pct"], "+.2f", " %"))
+    console.print(u)
+
+    v = Table(title="2. Verification against closed forms (model.md section 9)",
+              title_justify="left")
+    for col in ("case", "error", "tolerance", "check"):
+        v.add_column(col, justify="left" if col == "case" else "right")
+    for r in results["verification"]:
+        v.add_row(r["case"], _num(r["error"], ".3g"), f"{r['tolerance']:.3g}", _pf(r["passed"]))
+    console.print(v)
+
+    f = Table(title="3. Friction models (gravity-only must launch faster)", title_justify="left")
+    for col in ("payload", "v pull-coupled", "v gravity-only", "difference", "max friction p-c",
+                "max friction g-o", "ratio", "check"):
+        f.add_column(col, justify="right")
+    for r in results["friction"]:
+        f.add_row(
+            f"{r['mass']:g} kg", f"{r['velocity_pull_coupled']:.4g} m/s",
+            f"{r['velocity_gravity_only']:.4g} m/s", f"{r['velocity_difference_pct']:+.2f} %",
+            f"{r['max_friction_pull_coupled']:.4g} N", f"{r['max_friction_gravity_only']:.4g} N",
+            f"{r['friction_ratio']:.3g}", _pf(r["passed"]),
+        )
+    console.print(f)
+    if results["passed"]:
+        console.print("All checks passed.", markup=False)
+    else:
+        console.print(f"{len(results['failed'])} check(s) FAILED: "
+                      + "; ".join(results["failed"]), markup=False)
+
+
+def validate_command(
+    config: Annotated[
+        Path | None,
+        typer.Argument(metavar="[CONFIG]",
+                       help="Launcher file [default: the reference examples/pl40_class.toml].",
+                       show_default=False),
+    ] = None,
+    sets: Annotated[
+        list[str] | None,
+        typer.Option("--set", metavar="SECTION.KEY=VALUE", help=_SETS_HELP, show_default=False),
+    ] = None,
+    secondary: Annotated[
+        bool, typer.Option("--secondary/--no-secondary",
+                           help="Also calibrate the shuttle mass (the secondary variant).")
+    ] = True,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print the report as one JSON object.")
+    ] = False,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", "-o", metavar="FILE.json",
+                     help="Write inputs, version, config and results as JSON.",
+                     show_default=False),
+    ] = None,
+) -> None:
+    """Validate against the published PL-40 points and verify against closed forms.
+
+    Calibrates the valve effective area (and the shuttle mass) to ONE
+    published point, predicts the other, both ways; runs the verification
+    cases of model.md section 9 and compares the two friction models. Exit
+    code 0 if every check passes, 1 if one fails.
+    """
+    from . import cli
+    from .validation import report
+
+    _check_json_path(out)
+    source = str(config) if config is not None else "examples/pl40_class.toml (reference)"
+    with cli._reported_errors(source):
+        launcher = _load(config, sets)
+        err = cli._console(err=True)
+        busy = err.status("validating (calibration, verification cases, friction models)")
+        with busy if err.is_terminal else _null():
+            data = report(launcher, source=source, secondary=secondary)
+    data["inputs"]["set"] = list(sets or [])
+    if out is not None:
+        _write_json(out, data)
+    if as_json:
+        sys.stdout.write(json.dumps(data, indent=2, allow_nan=False) + "\n")
+        sys.stdout.flush()
+    else:
+        _print_validation(data["results"], source)
+    if out is not None:
+        cli._say(f"wrote {out}", err=as_json)
+    if not data["results"]["passed"]:
+        raise typer.Exit(cli.EXIT_FAILURE)
+
+
+def _null():
+    from contextlib import nullcontext
+
+    return nullcontext()
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``size`` and ``validate`` commands to ``app``."""
+    app.command(name="size")(size_command)
+    app.command(name="validate")(validate_command)
+
