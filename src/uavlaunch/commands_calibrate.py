@@ -1,0 +1,178 @@
+"""The ``uavlaunch calibrate`` command: fit launcher parameters to a
+measured launch record (see :mod:`uavlaunch.calibration`).
+
+Wired into the app by ``uavlaunch.cli`` with :func:`register`. Heavy
+modules (scipy, matplotlib, the simulator) are imported when the command
+runs, not when the CLI starts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from contextlib import nullcontext
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+__all__ = ["calibrate_command", "register"]
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``calibrate`` command to ``app``."""
+    app.command(name="calibrate")(calibrate_command)
+
+
+def _pairs(option: str, items: list[str] | None, example: str) -> dict[str, str]:
+    """``KEY=VALUE`` items of a repeatable option (one per key)."""
+    from .cli import EXIT_INVALID, _fail
+
+    out: dict[str, str] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        key, value = key.strip(), value.strip()
+        if not sep or not key or not value:
+            raise _fail(EXIT_INVALID, f"{option} {item!r}: expected KEY=VALUE, e.g. "
+                        f"{option} {example}")
+        if key in out:
+            raise _fail(EXIT_INVALID, f"{option} {key}: given twice")
+        out[key] = value
+    return out
+
+
+def calibrate_command(
+    config: Annotated[
+        Path,
+        typer.Argument(metavar="CONFIG", help="Launcher file (.toml, .yaml or .yml): the "
+                       "starting point.", show_default=False),
+    ],
+    testdata: Annotated[
+        Path,
+        typer.Argument(metavar="TESTDATA", help="Measured launch record (.csv or .parquet) "
+                       "with units in the header, e.g. 'time \\[ms]', "
+                       "'cylinder_pressure_gauge \\[bar]', 'displacement \\[m]'.",
+                       show_default=False),
+    ],
+    fit: Annotated[
+        list[str],
+        typer.Option("--fit", metavar="PATH", show_default=False,
+                     help="Config field to fit, e.g. --fit valve.effective_area "
+                     "--fit shuttle.kinetic_friction (repeatable, at least one)."),
+    ],
+    bounds: Annotated[
+        list[str] | None,
+        typer.Option("--bounds", metavar="PATH=LOW:HIGH[unit]", show_default=False,
+                     help="Range of a fitted field, e.g. --bounds valve.effective_area=1:10cm^2 "
+                     "(default: a factor 10 around the start value); t0=20:30ms bounds the "
+                     "time offset (repeatable)."),
+    ] = None,
+    sets: Annotated[
+        list[str] | None,
+        typer.Option("--set", metavar="SECTION.KEY=VALUE", show_default=False,
+                     help="Override one setting of CONFIG before fitting (repeatable)."),
+    ] = None,
+    out: Annotated[
+        Path,
+        typer.Option("--out", "-o", metavar="DIR",
+                     help="Output directory: fitted.toml, calibration.json, overlay.png."),
+    ] = Path("calibration_out"),
+    align: Annotated[
+        bool,
+        typer.Option("--align/--no-align",
+                     help="Fit the record's time offset t0 (record time = model time + t0); "
+                     "--no-align: the record's zero is the valve opening."),
+    ] = True,
+    measured: Annotated[
+        list[str] | None,
+        typer.Option("--measured", metavar="NAME=VALUE[unit]", show_default=False,
+                     help="A scalar measurement, e.g. --measured launch_velocity=23.1m/s or "
+                     "launch_velocity='23.1 +- 0.2 m/s' (default uncertainty 1 %; repeatable; "
+                     "replaces one in the record's header)."),
+    ] = None,
+    sigma: Annotated[
+        list[str] | None,
+        typer.Option("--sigma", metavar="CHANNEL=VALUE[unit]", show_default=False,
+                     help="Noise scale of a channel, e.g. --sigma cylinder_pressure_gauge=0.05bar "
+                     "(default: estimated from the record; repeatable)."),
+    ] = None,
+    max_evaluations: Annotated[
+        int, typer.Option("--max-evaluations", min=1, help="Simulation budget of the fit.")
+    ] = 400,
+    plot: Annotated[
+        bool, typer.Option("--plot/--no-plot", help="Write the overlay plot overlay.png.")
+    ] = True,
+) -> None:
+    """Fit config fields of CONFIG (and the record's time offset) to the measured TESTDATA."""
+    from .cli import (
+        EXIT_INVALID,
+        _console,
+        _fail,
+        _reported_errors,
+        _say,
+    )
+    from .config import ConfigError, _read_file, apply_overrides, launcher_from_dict
+
+    bound_specs = _pairs("--bounds", bounds, "valve.effective_area=1:10cm^2")
+    measured_specs = _pairs("--measured", measured, "launch_velocity=23.1m/s")
+    sigma_specs = _pairs("--sigma", sigma, "cylinder_pressure_gauge=0.05bar")
+    if out.exists() and not out.is_dir():
+        raise _fail(EXIT_INVALID, f"--out {out}: exists and is not a directory")
+
+    with _reported_errors(str(config)):
+        data = _read_file(config)
+        if not isinstance(data, Mapping):
+            launcher_from_dict(data)  # raises the ConfigError that names the problem
+        if sets:
+            data = apply_overrides(data, sets)
+        launcher = launcher_from_dict(data)
+
+    with _reported_errors(str(config)):
+        from .calibration import T0, CalibrationError, calibrate
+        from .sweep import parse_range
+        from .testdata import TestDataError, load_test_data
+
+        try:
+            record = load_test_data(testdata, measured_specs)
+        except TestDataError as exc:
+            raise _fail(EXIT_INVALID, f"invalid test data: {exc}") from None
+        box: dict[str, Any] = {}
+        for path, spec in bound_specs.items():
+            if path == T0:
+                box[T0] = spec  # read by calibrate(), in s unless a unit is given
+                continue
+            try:
+                box[path] = parse_range(path, spec)
+            except ConfigError as exc:
+                raise _fail(EXIT_INVALID, f"--bounds {path}={spec}: {exc}") from None
+
+        err = _console(err=True)
+        busy = err.status("calibrating (the first simulation compiles, a few seconds)")
+
+        def progress(evaluations: int, chi2: float) -> None:
+            busy.update(f"calibrating: {evaluations} simulations, chi^2 {chi2:.5g}")
+
+        try:
+            with busy if err.is_terminal else nullcontext():
+                result = calibrate(
+                    launcher, record, fit, bounds=box, align=align, sigma=sigma_specs,
+                    max_evaluations=max_evaluations,
+                    progress=progress if err.is_terminal else None,
+                )
+        except (CalibrationError, TestDataError) as exc:
+            raise _fail(EXIT_INVALID, f"invalid calibration: {exc}") from None
+        except ConfigError as exc:
+            raise _fail(EXIT_INVALID, f"invalid calibration (a fitted value or bound gives an "
+                        f"invalid launcher):\n{exc}") from None
+
+    _say(result.report())
+    with _reported_errors(str(config)):
+        if plot:
+            import matplotlib
+
+            matplotlib.use("Agg")  # files only
+        inputs = {"config": str(config), "test_data_file": str(testdata),
+                  "sets": list(sets or []), "bounds_given": bound_specs,
+                  "measured_given": measured_specs, "sigma_given": sigma_specs}
+        written = result.save(out, inputs=inputs, plot=plot)
+    for path in written:
+        _say(f"wrote {path}")
