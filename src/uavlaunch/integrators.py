@@ -418,10 +418,15 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 n_out += 1
             need_jac = True
 
-        evaluate(t, y, p, stage, mode, f0, aux)
-        nfev += 1
-        event_functions(t, y, p, stage, aux, g0)
-        if ev >= 0:
+        if ev < 0:
+            # a plain step: f, aux and g at the new point were computed for
+            # the event search
+            f0[:] = f1
+            g0[:] = g1
+        else:
+            evaluate(t, y, p, stage, mode, f0, aux)
+            nfev += 1
+            event_functions(t, y, p, stage, aux, g0)
             g0[ev] = 0.0  # handled: re-armed once its function is positive again
         if stage != P.STAGE_SEPARATED:
             _accumulate(acc, y, aux, stage, p)

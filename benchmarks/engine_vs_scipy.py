@@ -1,0 +1,99 @@
+"""One launch of the reference launcher: the compiled Rodas4 engine against
+scipy's LSODA on the same model (benchmarks/lsoda_reference.py), the core's
+fixed-step RK4 at the largest step that is accurate to 1e-6 m/s, and the
+core's DOPRI5, all measured in this process. Times are best-of-N (minimum)
+wall times: the machine is shared and noisy.
+
+    python benchmarks/engine_vs_scipy.py
+"""
+
+from _common import reference_launcher
+from _timing import best_of
+from lsoda_reference import lsoda_launch
+
+from uavlaunch import params as P
+from uavlaunch import simulate
+from uavlaunch.integrators import METHOD_DOPRI5, METHOD_RK4, METHOD_RODAS4, integrate
+from uavlaunch.packing import pack
+
+TARGET_US = 50.0        # one launch of the compiled engine (issue target)
+TARGET_VS_LSODA = 60.0  # at least this many times faster than LSODA
+RK4_DTS = (2e-4, 1.5e-4, 1.3e-4, 1.2e-4, 1e-4, 8e-5)
+RK4_ACCURACY = 1e-6     # m/s in launch velocity
+
+
+def main():
+    launcher = reference_launcher()
+    simulate(launcher)  # load or compile everything first
+    p = pack(launcher)
+    s = launcher.solver
+    t_max, max_steps = s.t_max, s.max_steps
+
+    def run(method, rtol, atol, h0):
+        return integrate(p, method, rtol, atol, h0, t_max, max_steps, False, False)
+
+    def v_of(out):
+        assert out[8] == 0, f"no separation (status {out[8]})"
+        return out[1][-1, P.S_V]
+
+    ref_out = run(METHOD_DOPRI5, 1e-13, 1e-13, 1e-6)
+    v_ref = v_of(ref_out)
+    v_chk = v_of(run(METHOD_RODAS4, 1e-12, 1e-12, 1e-6))
+    print(f"tight reference: DOPRI5 rtol 1e-13, v = {v_ref:.12f} m/s ({ref_out[9]} steps); "
+          f"Rodas4 rtol 1e-12 differs by {abs(v_chk - v_ref):.1e} m/s")
+    print("all times: best (minimum) wall time of N repeats, this process, this machine\n")
+
+    # (a) the compiled engine
+    t_eng, out = best_of(lambda: run(METHOD_RODAS4, 1e-8, 1e-8, 1e-6), 200)
+    print(f"(a) Rodas4 engine rtol 1e-8 (best of 200): {t_eng * 1e6:8.1f} us, {out[9]} steps, "
+          f"{out[10]} rejected, {out[11]} f-evals, |dv| = {abs(v_of(out) - v_ref):.1e} m/s")
+    t_eng6, out6 = best_of(lambda: run(METHOD_RODAS4, 1e-6, 1e-6, 1e-6), 200)
+    print(f"    Rodas4 engine rtol 1e-6 (best of 200): {t_eng6 * 1e6:8.1f} us, {out6[9]} steps, "
+          f"{out6[10]} rejected, {out6[11]} f-evals, |dv| = {abs(v_of(out6) - v_ref):.1e} m/s")
+
+    # (b) LSODA on the same model
+    t_ls, r = best_of(lambda: lsoda_launch(launcher, 1e-8, 1e-8), 5)
+    print(f"(b) scipy LSODA rtol 1e-8 (best of 5):     {t_ls * 1e6:8.0f} us, {r['steps']} steps, "
+          f"{r['rhs_calls']} RHS calls (+{r['event_calls']} event evaluations), "
+          f"|dv| = {abs(r['launch_velocity'] - v_ref):.1e} m/s")
+
+    # (c) fixed-step RK4: the largest step of the scan accurate to 1e-6 m/s
+    print(f"(c) RK4 step scan (|dv| <= {RK4_ACCURACY:g} m/s wanted):")
+    dt_ok = None
+    for dt in RK4_DTS:
+        o = run(METHOD_RK4, 0.0, 0.0, dt)
+        if o[8] != 0:
+            print(f"      dt {dt:8.2e} s: failed (status {o[8]})")
+            continue
+        dv = abs(v_of(o) - v_ref)
+        ok = dv <= RK4_ACCURACY
+        print(f"      dt {dt:8.2e} s: {o[9]:5d} steps, {o[11]:6d} f-evals, |dv| = {dv:.2e} m/s"
+              f"{'  ok' if ok else ''}")
+        if ok and dt_ok is None:
+            dt_ok = dt
+    t_rk, out_rk = best_of(lambda: run(METHOD_RK4, 0.0, 0.0, dt_ok), 20)
+    print(f"    RK4 dt {dt_ok:g} s (best of 20):          {t_rk * 1e6:8.1f} us, {out_rk[9]} steps, "
+          f"{out_rk[11]} f-evals")
+
+    # (d) DOPRI5 for reference
+    t_dp, out_dp = best_of(lambda: run(METHOD_DOPRI5, 1e-8, 1e-8, 1e-6), 200)
+    print(f"(d) DOPRI5 rtol 1e-8 (best of 200):        {t_dp * 1e6:8.1f} us, {out_dp[9]} steps, "
+          f"{out_dp[10]} rejected, {out_dp[11]} f-evals, "
+          f"|dv| = {abs(v_of(out_dp) - v_ref):.1e} m/s")
+
+    t_sim, _ = best_of(lambda: simulate(launcher), 20)
+    print(f"    full simulate() (records the series, builds the result; best of 20): "
+          f"{t_sim * 1e3:.2f} ms")
+
+    print()
+    print(f"ratio LSODA / engine:  {t_ls / t_eng:7.1f}x   (target >= {TARGET_VS_LSODA:.0f}x: "
+          f"{'met' if t_ls / t_eng >= TARGET_VS_LSODA else 'NOT met'})")
+    print(f"ratio RK4 / engine:    {t_rk / t_eng:7.2f}x")
+    print(f"ratio DOPRI5 / engine: {t_dp / t_eng:7.2f}x")
+    print(f"engine, one launch:    {t_eng * 1e6:7.1f} us  (target <= {TARGET_US:.0f} us: "
+          f"{'met' if t_eng * 1e6 <= TARGET_US else 'NOT met'}, "
+          f"{t_eng * 1e6 / TARGET_US:.2f} of it)")
+
+
+if __name__ == "__main__":
+    main()
