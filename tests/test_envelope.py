@@ -140,3 +140,23 @@ def test_accepts_xarray_dataset(grid):
 def test_rejects_incomplete_grid(grid):
     with pytest.raises(ValueError, match="full"):
         plots.envelope_chart(grid.drop(index=4))
+
+
+def test_sweep_cli_draws_the_envelope_chart(tmp_path):
+    from typer.testing import CliRunner
+
+    from uavlaunch.cli import app
+
+    png = tmp_path / "envelope.png"
+    res = CliRunner().invoke(app, [
+        "sweep", str(EXAMPLE), "--vary", "tank.pressure_gauge=6:10:3bar",
+        "--vary", "payload.mass=10:40:4kg", "--out", str(tmp_path / "sw"), "--no-progress",
+        "--envelope", str(png), "--stall-speed", "16m/s",
+    ])
+    assert res.exit_code == 0, res.output
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = CliRunner().invoke(app, [
+        "sweep", str(EXAMPLE), "--vary", "tank.pressure_gauge=6:10:3bar",
+        "--out", str(tmp_path / "sw2"), "--no-progress", "--envelope", str(png),
+    ])
+    assert bad.exit_code == 2 and "payload.mass" in bad.output

@@ -378,6 +378,18 @@ def sweep_command(
     progress: Annotated[
         bool, typer.Option("--progress/--no-progress", help="Show a progress bar on stderr.")
     ] = True,
+    envelope: Annotated[
+        Path | None,
+        typer.Option("--envelope", metavar="PNG", show_default=False,
+                     help="Also draw the launch envelope chart (a grid of payload.mass x "
+                     "tank.pressure_gauge) to this image."),
+    ] = None,
+    stall_speed: Annotated[
+        str | None,
+        typer.Option("--stall-speed", metavar="SPEED", show_default=False,
+                     help="Stall speed for the chart's margin line (launch speed = 1.15 x "
+                     "stall speed), e.g. 16m/s."),
+    ] = None,
 ) -> None:
     """Simulate a grid or a sample of designs around CONFIG, written chunk by chunk to DIR."""
     import time
@@ -442,6 +454,30 @@ def sweep_command(
             raise _fail(130, f"interrupted (the finished chunks are kept in {out}; rerun "
                         "with --resume)") from None
     _say(_sweep_summary(df, time.perf_counter() - t0))
+    if envelope is not None:
+        _write_envelope(df, launcher, envelope, stall_speed)
+
+
+def _write_envelope(df: Any, launcher: Any, path: Path, stall_speed: str | None) -> None:
+    """The launch envelope chart of a payload-mass x tank-pressure grid sweep."""
+    from . import plots
+    from .units import parse_quantity
+
+    stall = None
+    if stall_speed is not None:
+        try:
+            stall = parse_quantity(stall_speed, "m/s", "--stall-speed")
+        except ValueError as exc:
+            raise _fail(EXIT_INVALID, str(exc)) from None
+    df.attrs["launcher"] = launcher.name or ""
+    try:
+        fig = plots.envelope_chart(df, stall_speed=stall)
+    except (KeyError, ValueError) as exc:
+        raise _fail(EXIT_INVALID, f"--envelope needs a full grid of payload.mass x "
+                    f"tank.pressure_gauge: {exc}") from None
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130, bbox_inches="tight")
+    _say(f"wrote {path}")
 
 
 def _sweep_summary(df: Any, wall: float) -> str:
