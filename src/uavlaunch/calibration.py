@@ -52,6 +52,7 @@ import numpy as np
 
 from . import __version__
 from .config import ConfigError, Launcher
+from .outputs import jsonable
 from .testdata import (
     CHANNELS,
     STANDARD_GRAVITY,
@@ -191,7 +192,7 @@ class CalibrationResult:
         """The JSON report: inputs, version, full configs, fitted values,
         errors, correlation and metrics (SI)."""
         data = self.data
-        return _jsonable({
+        return jsonable({
             "uavlaunch_version": self.version,
             "created": datetime.now(UTC).isoformat(timespec="seconds"),
             "inputs": {
@@ -991,15 +992,3 @@ def _table(rows: Sequence[Sequence[str]], indent: int = 0, right: Iterable[int] 
     return out
 
 
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    return value

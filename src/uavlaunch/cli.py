@@ -11,9 +11,8 @@ from __future__ import annotations
 
 import enum
 import json
-import math
 import sys
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator
 from contextlib import contextmanager, nullcontext, suppress
 from pathlib import Path
 from typing import Annotated, Any
@@ -25,12 +24,11 @@ from rich.text import Text
 from . import __version__
 from .config import (
     ConfigError,
-    _read_file,
-    apply_overrides,
     example_toml,
     json_schema,
-    launcher_from_dict,
+    load_config,
 )
+from .outputs import jsonable
 from .summary import SUMMARY_KEYS as _SUMMARY_NUMBERS
 
 __all__ = ["EXIT_FAILURE", "EXIT_INVALID", "EXIT_SIMULATION", "SUMMARY_KEYS", "app", "main"]
@@ -97,21 +95,6 @@ def _reported_errors(source: str) -> Iterator[None]:
         raise _fail(EXIT_FAILURE, f"unexpected {type(exc).__name__}: {exc}") from None
 
 
-def _jsonable(value: Any) -> Any:
-    """Plain JSON types: numpy scalars as Python numbers, NaN and inf as None."""
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, bool) or value is None or isinstance(value, str):
-        return value
-    if hasattr(value, "item") and not isinstance(value, int | float):  # numpy scalar
-        value = value.item()
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    return value
-
-
 def summary_json(result: Any) -> dict[str, Any]:
     """The JSON object printed by ``run --format json``: :data:`SUMMARY_KEYS`
     first, then the other summary keys, then ``uavlaunch_version``."""
@@ -119,7 +102,7 @@ def summary_json(result: Any) -> dict[str, Any]:
     ordered = {key: summary.get(key) for key in SUMMARY_KEYS}
     ordered.update((k, v) for k, v in summary.items() if k not in ordered)
     ordered["uavlaunch_version"] = getattr(result, "version", __version__)
-    return _jsonable(ordered)
+    return jsonable(ordered)
 
 
 # --------------------------------------------------------------------------
@@ -201,12 +184,7 @@ def run(
         raise _fail(EXIT_INVALID, f"--plot {plot}: exists and is not a directory")
 
     with _reported_errors(str(config)):
-        data = _read_file(config)
-        if not isinstance(data, Mapping):
-            launcher_from_dict(data)  # raises the ConfigError that names the problem
-        if sets:
-            data = apply_overrides(data, sets)
-        launcher = launcher_from_dict(data)
+        launcher = load_config(config, sets or [])
 
         from .simulation import simulate
 
@@ -284,18 +262,20 @@ class SampleMethod(enum.StrEnum):
     lhs = "lhs"
 
 
-def _assignments(option: str, items: list[str] | None) -> dict[str, str]:
-    """``PATH=SPEC`` items of a repeatable option, in order; one per path."""
+def _assignments(option: str, items: list[str] | None, form: str = "PATH=SPEC",
+                 example: str = "tank.pressure_gauge=4:12:9bar") -> dict[str, str]:
+    """``KEY=VALUE`` items of a repeatable option, in order; one per key.
+    ``form`` and ``example`` word the error (e.g. "PATH=DIST")."""
     out: dict[str, str] = {}
     for item in items or []:
-        path, sep, spec = item.partition("=")
-        path, spec = path.strip(), spec.strip()
-        if not sep or not path or not spec:
-            raise _fail(EXIT_INVALID, f"{option} {item!r}: expected PATH=SPEC, "
-                        f"e.g. {option} tank.pressure_gauge=4:12:9bar")
-        if path in out:
-            raise _fail(EXIT_INVALID, f"{option} {path}: given twice")
-        out[path] = spec
+        key, sep, value = item.partition("=")
+        key, value = key.strip(), value.strip()
+        if not sep or not key or not value:
+            raise _fail(EXIT_INVALID, f"{option} {item!r}: expected {form}, "
+                        f"e.g. {option} {example}")
+        if key in out:
+            raise _fail(EXIT_INVALID, f"{option} {key}: given twice")
+        out[key] = value
     return out
 
 
@@ -422,12 +402,7 @@ def sweep_command(
         raise _fail(EXIT_INVALID, "give --workers or --scheduler, not both")
 
     with _reported_errors(str(config)):
-        data = _read_file(config)
-        if not isinstance(data, Mapping):
-            launcher_from_dict(data)  # raises the ConfigError that names the problem
-        if sets:
-            data = apply_overrides(data, sets)
-        launcher = launcher_from_dict(data)
+        launcher = load_config(config, sets or [])
 
     if chunk_size is None:
         chunk_size = 2000

@@ -8,7 +8,6 @@ runs, not when the CLI starts.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from contextlib import nullcontext
 from pathlib import Path
 from typing import Annotated, Any
@@ -21,23 +20,6 @@ __all__ = ["calibrate_command", "register"]
 def register(app: typer.Typer) -> None:
     """Add the ``calibrate`` command to ``app``."""
     app.command(name="calibrate")(calibrate_command)
-
-
-def _pairs(option: str, items: list[str] | None, example: str) -> dict[str, str]:
-    """``KEY=VALUE`` items of a repeatable option (one per key)."""
-    from .cli import EXIT_INVALID, _fail
-
-    out: dict[str, str] = {}
-    for item in items or []:
-        key, sep, value = item.partition("=")
-        key, value = key.strip(), value.strip()
-        if not sep or not key or not value:
-            raise _fail(EXIT_INVALID, f"{option} {item!r}: expected KEY=VALUE, e.g. "
-                        f"{option} {example}")
-        if key in out:
-            raise _fail(EXIT_INVALID, f"{option} {key}: given twice")
-        out[key] = value
-    return out
 
 
 def calibrate_command(
@@ -105,26 +87,22 @@ def calibrate_command(
     """Fit config fields of CONFIG (and the record's time offset) to the measured TESTDATA."""
     from .cli import (
         EXIT_INVALID,
+        _assignments,
         _console,
         _fail,
         _reported_errors,
         _say,
     )
-    from .config import ConfigError, _read_file, apply_overrides, launcher_from_dict
+    from .config import ConfigError, load_config
 
-    bound_specs = _pairs("--bounds", bounds, "valve.effective_area=1:10cm^2")
-    measured_specs = _pairs("--measured", measured, "launch_velocity=23.1m/s")
-    sigma_specs = _pairs("--sigma", sigma, "cylinder_pressure_gauge=0.05bar")
+    bound_specs = _assignments("--bounds", bounds, "KEY=VALUE", "valve.effective_area=1:10cm^2")
+    measured_specs = _assignments("--measured", measured, "KEY=VALUE", "launch_velocity=23.1m/s")
+    sigma_specs = _assignments("--sigma", sigma, "KEY=VALUE", "cylinder_pressure_gauge=0.05bar")
     if out.exists() and not out.is_dir():
         raise _fail(EXIT_INVALID, f"--out {out}: exists and is not a directory")
 
     with _reported_errors(str(config)):
-        data = _read_file(config)
-        if not isinstance(data, Mapping):
-            launcher_from_dict(data)  # raises the ConfigError that names the problem
-        if sets:
-            data = apply_overrides(data, sets)
-        launcher = launcher_from_dict(data)
+        launcher = load_config(config, sets or [])
 
     with _reported_errors(str(config)):
         from .calibration import T0, CalibrationError, calibrate

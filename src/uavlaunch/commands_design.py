@@ -36,7 +36,7 @@ def _out_console():
 def _load(config: Path | None, sets: list[str] | None):
     """The launcher from CONFIG (or the reference example) with --set applied;
     raises ConfigError (the caller reports it)."""
-    from .config import _read_file, apply_overrides, example_toml, launcher_from_dict
+    from .config import apply_overrides, example_toml, launcher_from_dict, load_config
 
     if config is None:
         repo_example = Path(__file__).resolve().parents[2] / "examples" / "pl40_class.toml"
@@ -47,12 +47,7 @@ def _load(config: Path | None, sets: list[str] | None):
 
             data = tomllib.loads(example_toml())
             return launcher_from_dict(apply_overrides(data, sets or []), source="example")
-    data = _read_file(config)
-    if not isinstance(data, Mapping):
-        launcher_from_dict(data)  # raises the ConfigError that names the problem
-    if sets:
-        data = apply_overrides(data, sets)
-    return launcher_from_dict(data, source=str(config))
+    return load_config(config, sets or [])
 
 
 def _write_json(path: Path, obj: Any) -> None:

@@ -14,7 +14,6 @@ anything unexpected; messages on stderr, no traceback.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -103,11 +102,12 @@ def montecarlo(
     """Monte Carlo uncertainty study around CONFIG: statistics of the launch,
     probabilities of thresholds, and which inputs drive the spread."""
     from . import uncertainty as uq
-    from .cli import EXIT_INVALID, EXIT_SIMULATION, _fail, _reported_errors, _say
-    from .config import _read_file, apply_overrides, launcher_from_dict
+    from .cli import EXIT_INVALID, EXIT_SIMULATION, _assignments, _fail, _reported_errors, _say
+    from .config import load_config
     from .targets import parse_condition
 
-    specs = _assignments(uncertain, _fail, EXIT_INVALID)
+    specs = _assignments("--uncertain", uncertain, "PATH=DIST",
+                         "'payload.mass=normal(25kg,0.5kg)'")
     if not specs:
         raise _fail(EXIT_INVALID, "nothing is uncertain: give --uncertain PATH=DIST, e.g. "
                     "--uncertain 'payload.mass=normal(25kg,0.5kg)'")
@@ -124,12 +124,7 @@ def montecarlo(
         raise _fail(EXIT_INVALID, f"--out {out}: exists and is not a directory")
 
     with _reported_errors(str(config)):
-        data = _read_file(config)
-        if not isinstance(data, Mapping):
-            launcher_from_dict(data)  # raises the ConfigError that names the problem
-        if sets:
-            data = apply_overrides(data, sets)
-        launcher = launcher_from_dict(data)
+        launcher = load_config(config, sets or [])
         try:
             dists = uq.resolve_inputs(launcher, specs)
         except uq.DistributionError as exc:
@@ -162,20 +157,6 @@ def montecarlo(
              err=True)
     for path in written:
         _say(f"wrote {path}")
-
-
-def _assignments(items: list[str] | None, fail, code: int) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for item in items or []:
-        path, sep, spec = item.partition("=")
-        path, spec = path.strip(), spec.strip()
-        if not sep or not path or not spec:
-            raise fail(code, f"--uncertain {item!r}: expected PATH=DIST, e.g. "
-                       "--uncertain 'payload.mass=normal(25kg,0.5kg)'")
-        if path in out:
-            raise fail(code, f"--uncertain {path}: given twice")
-        out[path] = spec
-    return out
 
 
 # --------------------------------------------------------------------------

@@ -618,10 +618,15 @@ class Launcher(_Section):
 # loading
 
 
-def load_config(path: str | Path) -> Launcher:
-    """Read and validate a launcher file (``.toml``, ``.yaml`` or ``.yml``)."""
+def load_config(path: str | Path, overrides: Iterable[str] = ()) -> Launcher:
+    """Read and validate a launcher file (``.toml``, ``.yaml`` or ``.yml``),
+    with ``--set``-style ``section.key=value`` overrides applied first."""
     path = Path(path)
-    return launcher_from_dict(_read_file(path), source=str(path))
+    data = _read_file(path)
+    overrides = list(overrides)
+    if overrides and isinstance(data, Mapping):
+        data = apply_overrides(data, overrides)
+    return launcher_from_dict(data, source=str(path))
 
 
 def launcher_from_dict(data: Mapping[str, Any], *, source: str | None = None) -> Launcher:

@@ -32,6 +32,7 @@ from .dynamics import (
     EV_VALVE_OPEN,
 )
 from .integrators import ACC_E0, ACC_E_END
+from .outputs import jsonable
 from .summary import SEPARATION_REASONS, SUMMARY_KEYS, summary_columns
 
 # units of the time-series columns (SI)
@@ -158,7 +159,7 @@ class LaunchResult:
         return d
 
     def to_json(self, path: str | Path | None = None, timeseries: bool = True) -> str:
-        text = json.dumps(_jsonable(self.to_dict(timeseries)), indent=1)
+        text = json.dumps(jsonable(self.to_dict(timeseries)), indent=1)
         if path is not None:
             Path(path).write_text(text)
         return text
@@ -169,8 +170,8 @@ class LaunchResult:
         meta = self.metadata()
         lines = [
             f"# uavlaunch {self.version}",
-            "# config: " + json.dumps(_jsonable(meta["config"])),
-            "# summary: " + json.dumps(_jsonable(self.summary.to_dict())),
+            "# config: " + json.dumps(jsonable(meta["config"])),
+            "# summary: " + json.dumps(jsonable(self.summary.to_dict())),
             "# units: " + json.dumps(UNITS),
         ]
         with open(path, "w", newline="") as f:
@@ -185,7 +186,7 @@ class LaunchResult:
         table = pa.Table.from_pandas(self._timeseries, preserve_index=False)
         meta = dict(table.schema.metadata or {})
         meta[b"uavlaunch"] = json.dumps(
-            _jsonable({**self.metadata(), "summary": self.summary.to_dict(), "units": UNITS})
+            jsonable({**self.metadata(), "summary": self.summary.to_dict(), "units": UNITS})
         ).encode()
         pq.write_table(table.replace_schema_metadata(meta), path)
 
@@ -217,21 +218,6 @@ class LaunchResult:
         from .report import summary_html
 
         return summary_html(self)
-
-
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
 
 
 def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):

@@ -65,6 +65,7 @@ import pandas as pd
 
 from . import __version__
 from .config import ConfigError, Launcher
+from .outputs import jsonable
 from .simulation import SimulationError
 from .targets import Condition, parse_condition
 
@@ -111,26 +112,6 @@ def format_value(variable: str, x: float | None, digits: int = 4) -> str:
         return "-"
     unit, scale = display_unit(variable)
     return f"{x / scale:.{digits}g}{(' ' + unit) if unit else ''}"
-
-
-def _jsonable(obj: Any) -> Any:
-    """Plain JSON types: numpy scalars as Python numbers, NaN/inf as None."""
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, float | np.floating):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    return obj
-
-
-# --------------------------------------------------------------------------
-# result
 
 
 @dataclass(frozen=True, eq=False)
@@ -223,7 +204,7 @@ class SizingResult:
                 if isinstance(df[col].dtype, pd.CategoricalDtype):
                     df[col] = df[col].astype(str)
             results["scan"] = df.to_dict(orient="records")
-        return _jsonable({
+        return jsonable({
             "uavlaunch_version": self.version,
             "inputs": {
                 "variable": self.variable,

@@ -49,6 +49,7 @@ import pandas as pd
 
 from . import __version__
 from .config import NO_VALUE, ConfigError, Launcher, launcher_from_dict
+from .outputs import progress_bar
 from .units import QuantityError, parse_quantity
 
 __all__ = [
@@ -536,55 +537,6 @@ def _check_done(out: Path, done: dict[int, Path], design: pd.DataFrame, paths: l
             )
 
 
-@contextmanager
-def _progress(enabled: bool, total: int, done: int) -> Iterator[Any]:
-    """A rich progress bar on stderr (cases done / total, cases/s, time left);
-    yields ``advance(n)``."""
-    if not enabled:
-        yield lambda n: None
-        return
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        ProgressColumn,
-        TextColumn,
-        TimeElapsedColumn,
-    )
-    from rich.text import Text
-
-    start = time.perf_counter()
-
-    def rate(task) -> float:
-        elapsed = time.perf_counter() - start
-        return (task.completed - done) / elapsed if elapsed > 0 else 0.0
-
-    class RateColumn(ProgressColumn):
-        def render(self, task):
-            r = rate(task)
-            return Text(f"{r:,.0f} cases/s" if r > 0 else "- cases/s")
-
-    class LeftColumn(ProgressColumn):
-        def render(self, task):
-            r = rate(task)
-            if task.finished:
-                return Text("done")
-            if r <= 0:
-                return Text("-:--:-- left")
-            left = int(round((task.total - task.completed) / r))
-            return Text(f"{left // 3600}:{left // 60 % 60:02d}:{left % 60:02d} left")
-
-    bar = Progress(
-        TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TextColumn("cases"),
-        RateColumn(), TimeElapsedColumn(), LeftColumn(),
-        console=Console(stderr=True), transient=False,
-    )
-    with bar:
-        task = bar.add_task("sweep", total=total, completed=done)
-        yield lambda n: bar.advance(task, n)
-
-
 def _usable_cpus() -> int:
     try:
         return len(os.sched_getaffinity(0))
@@ -728,7 +680,7 @@ def sweep(
 
     done_cases = sum(len(chunk_rows(i)) for i in done)
     computed = 0
-    with _progress(progress, n_cases, done_cases) as advance:
+    with progress_bar(progress, n_cases, "sweep", "cases", done_cases) as advance:
         if todo and (scheduler is not None or workers is not None):
             computed = _run_dask(scheduler, workers, config, todo, chunk_rows, paths, finish,
                                  advance)

@@ -37,8 +37,7 @@ import math
 import re
 import time
 import zlib
-from collections.abc import Iterable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,6 +47,7 @@ import pandas as pd
 
 from . import __version__
 from .config import NO_VALUE, ConfigError, Launcher
+from .outputs import jsonable, progress_bar
 from .summary import SUMMARY_UNITS
 from .targets import Condition, parse_condition
 from .units import QuantityError, parse_quantity
@@ -513,42 +513,6 @@ def _conditions(thresholds: Iterable[Condition | str]) -> tuple[Condition, ...]:
 # running designs in chunks
 
 
-@contextmanager
-def _progress(enabled: bool, total: int, label: str) -> Iterator[Any]:
-    """A rich progress bar on stderr (runs done / total, runs/s, time left);
-    yields ``advance(n)``."""
-    if not enabled or total <= 0:
-        yield lambda n: None
-        return
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        ProgressColumn,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-    from rich.text import Text
-
-    start = time.perf_counter()
-
-    class RateColumn(ProgressColumn):
-        def render(self, task):
-            elapsed = time.perf_counter() - start
-            rate = task.completed / elapsed if elapsed > 0 and task.completed else 0.0
-            return Text(f"{rate:,.0f} runs/s" if rate else "- runs/s")
-
-    bar = Progress(TextColumn(label), BarColumn(bar_width=24), MofNCompleteColumn(),
-                   TextColumn("runs"), RateColumn(), TimeElapsedColumn(), TextColumn("elapsed"),
-                   TimeRemainingColumn(), TextColumn("left"),
-                   console=Console(stderr=True), transient=False)
-    with bar:
-        task = bar.add_task(label, total=total)
-        yield lambda n: bar.advance(task, n)
-
-
 def _run_chunks(launcher: Launcher, changes: Mapping[str, np.ndarray], chunk_size: int,
                 progress: bool, label: str) -> pd.DataFrame:
     """simulate_designs over the designs in chunks (ranges checked once, first)."""
@@ -559,7 +523,7 @@ def _run_chunks(launcher: Launcher, changes: Mapping[str, np.ndarray], chunk_siz
     n = len(next(iter(changes.values())))
     _check_sampled_ranges(launcher, changes)
     parts = []
-    with _progress(progress, n, label) as advance:
+    with progress_bar(progress, n, label, "runs") as advance:
         for a in range(0, n, chunk_size):
             b = min(n, a + chunk_size)
             chunk = {k: v[a:b] for k, v in changes.items()}
@@ -690,12 +654,12 @@ class MonteCarloResult:
         written = []
         table = pa.Table.from_pandas(self.data, preserve_index=False)
         meta = dict(table.schema.metadata or {})
-        meta[METADATA_KEY] = json.dumps(_jsonable(self.metadata())).encode()
+        meta[METADATA_KEY] = json.dumps(jsonable(self.metadata())).encode()
         path = directory / "montecarlo.parquet"
         pq.write_table(table.replace_schema_metadata(meta), path)
         written.append(path)
         path = directory / "montecarlo.json"
-        path.write_text(json.dumps(_jsonable(self.to_dict()), indent=1, allow_nan=False) + "\n")
+        path.write_text(json.dumps(jsonable(self.to_dict()), indent=1, allow_nan=False) + "\n")
         written.append(path)
         if plots:
             written.extend(self.save_plots(directory))
@@ -1039,17 +1003,3 @@ def sobol_bars(sobol_result: SobolResult, quantity: str = "launch_velocity", ax=
 # --------------------------------------------------------------------------
 
 
-def _jsonable(obj: Any) -> Any:
-    """Plain JSON types; NaN and inf become None."""
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple | np.ndarray):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, bool | np.bool_):
-        return bool(obj)
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, float | np.floating):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    return obj

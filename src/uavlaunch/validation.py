@@ -553,7 +553,7 @@ def validate_all(launcher: Launcher | None = None, *, secondary: bool = True) ->
     ``friction``, ``rationale``, ``published`` (the points and their source),
     ``failed`` (names of the failed checks) and ``passed`` (all passed).
     """
-    from .sizing import _jsonable
+    from .outputs import jsonable
 
     launcher = default_config() if launcher is None else launcher
     params = dict(CALIBRATION_PARAMETERS)
@@ -568,7 +568,7 @@ def validate_all(launcher: Launcher | None = None, *, secondary: bool = True) ->
         + [r["case"] for r in verification if not r["passed"]]
         + [f"friction models at {r['mass']:g} kg" for r in friction if not r["passed"]]
     )
-    return _jsonable({
+    return jsonable({
         "rationale": CALIBRATION_RATIONALE,
         "published": {"points": [{"mass": m, "velocity": v} for m, v in PUBLISHED_POINTS],
                       "source": PUBLISHED_SOURCE},
@@ -585,11 +585,11 @@ def report(launcher: Launcher | None = None, *, source: str | None = None,
            secondary: bool = True) -> dict[str, Any]:
     """:func:`validate_all` with inputs, version and the full config: what
     ``uavlaunch validate --json`` prints and ``--out`` writes."""
-    from .sizing import _jsonable
+    from .outputs import jsonable
 
     launcher = default_config() if launcher is None else launcher
     results = validate_all(launcher, secondary=secondary)
-    return _jsonable({
+    return jsonable({
         "uavlaunch_version": __version__,
         "inputs": {"config": source, "secondary": secondary},
         "config": launcher.to_dict(),
