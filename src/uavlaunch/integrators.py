@@ -197,6 +197,25 @@ def _accumulate(acc, y, aux, stage, p):
 
 
 @njit(cache=True)
+def _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, code, t, y, mode):
+    """Append one event to the log if it has room; returns the new count."""
+    if n_ev < ev_code.shape[0]:
+        ev_code[n_ev] = code
+        ev_t[n_ev] = t
+        ev_y[n_ev] = y
+        ev_mode[n_ev] = mode
+        n_ev += 1
+    return n_ev
+
+
+@njit(cache=True)
+def _note_wheel_lift(acc, before, mode, t):
+    """Record the first time station B moves from the lower to the upper rail."""
+    if (before & 2) == 0 and (mode & 2) == 2 and math.isnan(acc[ACC_T_LIFT]):
+        acc[ACC_T_LIFT] = t
+
+
+@njit(cache=True)
 def initial_state(p):
     """State at t = 0: tank charged, cylinder at ambient, shuttle at rest."""
     y = np.zeros(P.N_STATES)
@@ -399,17 +418,12 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
             if mode < 0:
                 status = ST_LEFT_RAIL
                 mode = before
-            if (before & 2) == 0 and (mode & 2) == 2 and math.isnan(acc[ACC_T_LIFT]):
-                acc[ACC_T_LIFT] = t
+            _note_wheel_lift(acc, before, mode, t)
             n_events_total += 1
             if n_events_total > MAX_EVENTS:
                 status = ST_TOO_MANY_EVENTS
-            if record and n_ev < ev_cap:
-                ev_code[n_ev] = ev
-                ev_t[n_ev] = t
-                ev_y[n_ev] = y
-                ev_mode[n_ev] = mode
-                n_ev += 1
+            if record:
+                n_ev = _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, ev, t, y, mode)
             if record and stage != P.STAGE_SEPARATED:
                 T_out[n_out] = t
                 Y_out[n_out] = y
@@ -442,14 +456,10 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                     status = ST_LEFT_RAIL
                     mode = before
                 else:
-                    if (before & 2) == 0 and (mode & 2) == 2 and math.isnan(acc[ACC_T_LIFT]):
-                        acc[ACC_T_LIFT] = t
-                    if record and n_ev < ev_cap:
-                        ev_code[n_ev] = EV_MODE_RESELECT
-                        ev_t[n_ev] = t
-                        ev_y[n_ev] = y
-                        ev_mode[n_ev] = mode
-                        n_ev += 1
+                    _note_wheel_lift(acc, before, mode, t)
+                    if record:
+                        n_ev = _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, EV_MODE_RESELECT,
+                                          t, y, mode)
                 evaluate(t, y, p, stage, mode, f0, aux)
                 event_functions(t, y, p, stage, aux, g0)
                 need_jac = True
