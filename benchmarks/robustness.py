@@ -15,8 +15,10 @@ from _common import reference_launcher
 from uavlaunch.batch import simulate_designs
 from uavlaunch.summary import SUMMARY_KEYS
 
-# wheel_lift_time legitimately has no value when the front wheels never lift
-MAY_BE_NAN = {"wheel_lift_time"}
+# wheel_lift_time legitimately has no value when the front wheels never lift;
+# the stall margin needs a stall speed and the brake figures a brake (model.md 11)
+MAY_BE_NAN = {"wheel_lift_time", "launch_airspeed", "stall_margin", "brake_stopping_distance",
+              "brake_peak_deceleration_g", "brake_rail_margin"}
 
 
 def wide_designs(n, seed=2026):

@@ -729,12 +729,11 @@ def _field_limits(path: str) -> tuple[float, float]:
     """The allowed range of a config field (from its schema), (-inf, inf) if none."""
     from pydantic import WithJsonSchema
 
-    parts = path.split(".")
+    from .config import field_info
+
     lo, hi = -math.inf, math.inf
-    try:
-        section = Launcher.model_fields[parts[0]].annotation
-        info = section.model_fields[parts[1]]
-    except (KeyError, AttributeError):
+    info = field_info(path)
+    if info is None:
         return lo, hi
     for meta in info.metadata:
         if isinstance(meta, WithJsonSchema) and isinstance(meta.json_schema, dict):

@@ -487,11 +487,12 @@ def _sweep_summary(df: Any, wall: float) -> str:
 
 def _register_commands() -> None:
     """Commands that live in their own modules (design studies)."""
-    from . import commands_calibrate, commands_design, commands_uncertainty
+    from . import commands_calibrate, commands_compare, commands_design, commands_uncertainty
 
     commands_design.register(app)
     commands_calibrate.register(app)
     commands_uncertainty.register(app)
+    commands_compare.register(app)
 
 
 _register_commands()

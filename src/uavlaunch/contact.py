@@ -43,16 +43,30 @@ def solve_contact(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y
 @njit(cache=True)
 def solve_contact_cs(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, cb, sb, x_F, y_F, g,
                      ct, st):
+    """:func:`solve_contact_ext` with a given cable tension T and no
+    transmission inertia or aerodynamic forces (the paper model)."""
+    return solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, 0.0, cb, sb,
+                             x_F, y_F, g, ct, st, 0.0, 0.0, 0.0)
+
+
+@njit(cache=True)
+def solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F,
+                      g, ct, st, fx, fy, mz):
     """Acceleration and normal forces of the shuttle in one contact mode
     (cb, sb, ct, st: cosine and sine of the cable angle beta and the rail
     angle theta).
 
     Solves the 3 x 3 system of model.md section 6 for (a, N_A, N_B):
-        x-force:  M a + mu (N_A + N_B)         = T cos(beta) - M g sin(theta)
-        y-force:  n_A N_A + n_B N_B            = T sin(beta) + M g cos(theta)
+        x-force:  M a + mu (N_A + N_B)         = T cos(beta) - M g sin(theta) + fx
+        y-force:  n_A N_A + n_B N_B            = T sin(beta) + M g cos(theta) - fy
         moment:   M y_cg a + sum (x_i n_i + mu y_i) N_i
                       = x_F T sin(beta) + y_F T cos(beta) + M g (x_cg cos(theta) - y_cg sin(theta))
-    with friction mu N_i opposing forward motion at each contact. With
+                        + mz
+    with friction mu N_i opposing forward motion at each contact. The cable
+    tension is T = T0 - m_t a: m_t is the inertia of piston, pulley and cable
+    reflected through the transmission (model.md section 11.5; 0 in the paper
+    model), so its a-terms move to the left-hand side. fx, fy, mz are the
+    payload's thrust - drag, lift and their moment (section 11.6). With
     ``gravity_only`` the friction is mu M g cos(theta) instead (the model of
     earlier studies), acting at the lower rail's height; the normal forces
     then follow from the y-force and moment balances.
@@ -64,25 +78,34 @@ def solve_contact_cs(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, cb, sb, x
     n2 = station_side(mode, 1)
     y1 = -r * n1  # contact point height: -r on the lower rail, +r on the upper
     y2 = -r * n2
-    bx = T * cb - M * g * st
-    by = T * sb + M * g * ct
-    bm = x_F * T * sb + y_F * T * cb + M * g * (x_cg * ct - y_cg * st)
+    arm = x_F * sb + y_F * cb  # moment arm of a unit cable tension
+    bx = T0 * cb - M * g * st + fx
+    by = T0 * sb + M * g * ct - fy
+    bm = arm * T0 + M * g * (x_cg * ct - y_cg * st) + mz
+    # coefficients of a in the three rows
+    ax_ = M + m_t * cb
+    ay_ = m_t * sb
+    am_ = M * y_cg + m_t * arm
     if gravity_only:
         F = mu * M * g * ct
-        a = (bx - F) / M
+        a = (bx - F) / ax_
         # station A sits at x = 0, so the moment balance gives N_B directly
-        N2 = (bm - M * y_cg * a - r * F) / (x_B * n2)
-        N1 = (by - n2 * N2) / n1
+        N2 = (bm - am_ * a - r * F) / (x_B * n2)
+        N1 = (by - ay_ * a - n2 * N2) / n1
         total = N1 + N2
         if total > 0.0:
             return a, N1, N2, F * N1 / total, F * N2 / total
         return a, N1, N2, 0.5 * F, 0.5 * F
     c1 = mu * y1
     c2 = x_B * n2 + mu * y2
-    D = _det3(M, mu, mu, 0.0, n1, n2, M * y_cg, c1, c2)
+    D = _det3(ax_, mu, mu, ay_, n1, n2, am_, c1, c2)
+    if abs(D) <= 1e-9 * M * x_B:
+        # friction wedge (e.g. 2 mu y_cg = x_B with station A on the upper
+        # rail): the mode has no unique solution; report it as invalid
+        return math.nan, math.nan, math.nan, math.nan, math.nan
     a = _det3(bx, mu, mu, by, n1, n2, bm, c1, c2) / D
-    N1 = _det3(M, bx, mu, 0.0, by, n2, M * y_cg, bm, c2) / D
-    N2 = _det3(M, mu, bx, 0.0, n1, by, M * y_cg, c1, bm) / D
+    N1 = _det3(ax_, bx, mu, ay_, by, n2, am_, bm, c2) / D
+    N2 = _det3(ax_, mu, bx, ay_, n1, by, am_, c1, bm) / D
     return a, N1, N2, mu * N1, mu * N2
 
 
@@ -93,24 +116,38 @@ def force_scale(M, g, T):
 
 
 @njit(cache=True)
-def mode_is_valid(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta):
+def mode_is_valid_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F,
+                      g, ct, st, fx, fy, mz):
     """True when every normal force of ``mode`` is non-negative (to round-off)."""
-    _, N1, N2, _, _ = solve_contact(
-        mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta
+    _, N1, N2, _, _ = solve_contact_ext(
+        mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F, g, ct, st,
+        fx, fy, mz,
     )
-    tol = 1e-9 * force_scale(M, g, T)
+    tol = 1e-9 * (force_scale(M, g, T0) + abs(fx) + abs(fy))
     return N1 >= -tol and N2 >= -tol
 
 
 @njit(cache=True)
-def select_mode(current, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta):
+def select_mode_ext(current, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F,
+                    g, ct, st, fx, fy, mz):
     """The contact mode whose normal forces are all non-negative, keeping the
     current one while it stays valid (no chatter). Returns -1 if none holds
     (the shuttle would leave the rail)."""
-    args = (mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta)
-    if current >= 0 and mode_is_valid(current, *args):
+    args = (mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F, g, ct, st,
+            fx, fy, mz)
+    if current >= 0 and mode_is_valid_ext(current, *args):
         return current
     for mode in range(4):
-        if mode != current and mode_is_valid(mode, *args):
+        if mode != current and mode_is_valid_ext(mode, *args):
             return mode
     return -1
+
+
+@njit(cache=True)
+def select_mode(current, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta):
+    """:func:`select_mode_ext` for a given cable tension T, cable angle beta
+    and rail angle theta [rad] (the paper model)."""
+    return select_mode_ext(
+        current, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, 0.0, math.cos(beta), math.sin(beta),
+        x_F, y_F, g, math.cos(theta), math.sin(theta), 0.0, 0.0, 0.0,
+    )

@@ -7,18 +7,16 @@ call it, so no equation exists twice.
 """
 
 
+import numpy as np
 from numba import njit
 
 from . import params as P
-from .contact import select_mode, solve_contact_cs
-from .gas import R_LAMINAR, critical_ratio
+from .contact import select_mode_ext, solve_contact_ext
+from .gas import R_LAMINAR, critical_ratio, nozzle_flow
+from .heat import wall_heat_flow
 from .pneumatics import cylinder_pressure_rate, gas_temperature, internal_energy, tank_pressure_rate
-from .transmission import (
-    cable_tension,
-    piston_position,
-    piston_speed,
-    shuttle_travel_at_stroke_end,
-)
+from .seals import seal_force
+from .transmission import cable_geometry, travel_at_payout
 from .valve import valve_flow
 
 # events (model.md section 7): index into the event-function vector
@@ -36,89 +34,275 @@ EV_RAIL_END = 7
 # The flow function is not smooth there, so a step must not straddle them.
 EV_FLOW_REGIME = 8
 N_FLOW_BOUNDARIES = 4
-N_EVENTS = EV_FLOW_REGIME + 2 * N_FLOW_BOUNDARIES
+# valve timing (section 11.2): starts to open, starts to close, shut
+EV_VALVE_START = EV_FLOW_REGIME + 2 * N_FLOW_BOUNDARIES
+EV_VALVE_CLOSE = EV_VALVE_START + 1
+EV_VALVE_SHUT = EV_VALVE_START + 2
+# elastic cable (section 11.5): goes slack, becomes taut again
+EV_SLACK = EV_VALVE_START + 3
+EV_TAUT = EV_VALVE_START + 4
+N_EVENTS = EV_TAUT + 1
 # not an event function: a mode chosen anew after an unlocated contact change
 EV_MODE_RESELECT = N_EVENTS
 
 
 @njit(cache=True)
 def shuttle_contact(p, mode, mu, T):
-    """solve_contact for this launcher's geometry at cable tension T [N]."""
-    return solve_contact_cs(
+    """solve_contact for this launcher's geometry at cable tension T [N],
+    cable angle at x = 0, no inertia or aerodynamic terms."""
+    return solve_contact_ext(
         mode, mu, p[P.FRICTION_MODEL] == 1.0, p[P.MASS], p[P.X_CG], p[P.Y_CG], p[P.X_B],
-        p[P.R_WHEEL], T, p[P.COS_BETA], p[P.SIN_BETA], p[P.X_F], p[P.Y_F], p[P.G],
-        p[P.COS_THETA], p[P.SIN_THETA],
+        p[P.R_WHEEL], T, 0.0, p[P.COS_BETA], p[P.SIN_BETA], p[P.X_F], p[P.Y_F], p[P.G],
+        p[P.COS_THETA], p[P.SIN_THETA], 0.0, 0.0, 0.0,
     )
 
 
 @njit(cache=True)
 def shuttle_mode(p, current, mu, T):
-    """select_mode for this launcher's geometry at cable tension T [N]."""
-    return select_mode(
+    """select_mode for this launcher's geometry at cable tension T [N]
+    (cable angle at x = 0, no inertia or aerodynamic terms)."""
+    return select_mode_ext(
         current, mu, p[P.FRICTION_MODEL] == 1.0, p[P.MASS], p[P.X_CG], p[P.Y_CG], p[P.X_B],
-        p[P.R_WHEEL], T, p[P.BETA], p[P.X_F], p[P.Y_F], p[P.G], p[P.THETA],
+        p[P.R_WHEEL], T, 0.0, p[P.COS_BETA], p[P.SIN_BETA], p[P.X_F], p[P.Y_F], p[P.G],
+        p[P.COS_THETA], p[P.SIN_THETA], 0.0, 0.0, 0.0,
     )
 
 
 @njit(cache=True)
+def contact_at(p, mode, mu, aux):
+    """solve_contact_ext with the pull, inertia, cable direction and
+    aerodynamic inputs that :func:`evaluate` left in aux."""
+    return solve_contact_ext(
+        mode, mu, p[P.FRICTION_MODEL] == 1.0, p[P.MASS], p[P.X_CG], p[P.Y_CG], p[P.X_B],
+        p[P.R_WHEEL], aux[P.AX_T0], aux[P.AX_MT], aux[P.AX_CB], aux[P.AX_SB], p[P.X_F],
+        p[P.Y_F], p[P.G], p[P.COS_THETA], p[P.SIN_THETA], aux[P.AX_FX], aux[P.AX_FY],
+        aux[P.AX_MZ],
+    )
+
+
+@njit(cache=True)
+def mode_at(p, current, mu, aux):
+    """select_mode_ext with the inputs :func:`evaluate` left in aux."""
+    return select_mode_ext(
+        current, mu, p[P.FRICTION_MODEL] == 1.0, p[P.MASS], p[P.X_CG], p[P.Y_CG], p[P.X_B],
+        p[P.R_WHEEL], aux[P.AX_T0], aux[P.AX_MT], aux[P.AX_CB], aux[P.AX_SB], p[P.X_F],
+        p[P.Y_F], p[P.G], p[P.COS_THETA], p[P.SIN_THETA], aux[P.AX_FX], aux[P.AX_FY],
+        aux[P.AX_MZ],
+    )
+
+
+@njit(cache=True)
+def cable_state(x, p):
+    """(cos beta, sin beta, d cos(beta)/dx, drawn cable length s) at travel x."""
+    return cable_geometry(x, p[P.COS_BETA], p[P.SIN_BETA], p[P.CABLE_GEOM] != 0.0,
+                          p[P.D_PULLEY], p[P.H_PULLEY], p[P.L_CABLE0])
+
+
+@njit(cache=True)
+def piston_travel(y, p):
+    """Piston position x_p [m]: its own state with an elastic cable, else
+    the drawn cable length / ratio (rigid cable, section 5)."""
+    if p[P.ELASTIC] != 0.0:
+        return y[P.S_XP]
+    return cable_state(y[P.S_X], p)[3] / p[P.RATIO]
+
+
+@njit(cache=True)
+def cable_stretch(y, p):
+    """Elastic cable stretch n x_p - s(x) [m] (section 11.5; 0 if rigid)."""
+    if p[P.ELASTIC] == 0.0:
+        return 0.0
+    return p[P.RATIO] * y[P.S_XP] - cable_state(y[P.S_X], p)[3]
+
+
+@njit(cache=True)
+def rod_volume(x_p, p):
+    """Rod-side chamber volume V_r = V_r0 + (A_p - A_rod)(stroke - x_p) [m^3]."""
+    return p[P.V_R0] + (p[P.A_P] - p[P.A_ROD]) * (p[P.STROKE] - x_p)
+
+
+@njit(cache=True)
+def aero_forces(v, p):
+    """(thrust - drag, lift, drag, thrust, airspeed) on the payload [N, m/s]
+    (section 11.6): airspeed V = v + headwind, D = 1/2 rho C_D A V|V|,
+    L = 1/2 rho C_L A V^2, thrust T_e = T_0 + (dT/dV) V."""
+    if p[P.AERO] == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, v
+    V = v + p[P.V_WIND]
+    D = p[P.CDA] * V * abs(V)
+    L = p[P.CLA] * V * V
+    Th = p[P.THRUST0] + p[P.THRUST1] * V
+    return Th - D, L, D, Th, V
+
+
+@njit(cache=True)
 def evaluate(t, y, p, stage, mode, dy, aux):
-    """Fill dy (state derivative) and aux (auxiliary outputs, params.AX_*)."""
+    """Fill dy (state derivative) and aux (auxiliary outputs, params.AX_*).
+
+    The paper model (sections 2-8) and, each behind its own switch, the
+    options of section 11: valve timing, wall heat, piston inertia and
+    seals, rod-side chamber, transmission inertia, elastic cable, cable
+    angle from the pulley position, aerodynamics and thrust.
+    """
     k = p[P.K]
     R = p[P.R]
     V_t = p[P.V_T]
     A_p = p[P.A_P]
     n = p[P.RATIO]
     eta = p[P.ETA]
+    P_atm = p[P.P_ATM]
     P_t = y[P.S_PT]
     P_c = y[P.S_PC]
     x = y[P.S_X]
     v = y[P.S_V]
+    elastic = p[P.ELASTIC] != 0.0
+    rod_side = p[P.ROD_SIDE] != 0.0
+    sliding = stage == P.STAGE_SLIDING
+    cb, sb, dcb, s = cable_state(x, p)
 
-    # gas (sections 2-4)
-    x_p = piston_position(x, n, p[P.COS_BETA])
+    # piston position and speed (sections 5, 11.5)
+    if elastic:
+        x_p = y[P.S_XP]
+        v_p = y[P.S_VP]
+    else:
+        x_p = s / n
+        v_p = v * cb / n if sliding else 0.0
+
+    # gas (sections 2-4, 11.3)
     V_c = p[P.V_0] + A_p * x_p
     T_t = gas_temperature(P_t, V_t, y[P.S_MT], R)
     T_c = gas_temperature(P_c, V_c, y[P.S_MC], R)
     mdot, choked, v_jet, frac = valve_flow(t, p, P_t, T_t, P_c, T_c)
     T_u = T_t if mdot >= 0.0 else T_c
+    cp = k * R / (k - 1.0)
+    Q_t = wall_heat_flow(p[P.HEAT], p[P.H_TANK], p[P.A_TANK], T_t, p[P.T_WALL], P_t, R, cp,
+                         p[P.G])
+    Q_c = wall_heat_flow(p[P.HEAT], p[P.H_CYL], p[P.A_CYL0] + p[P.PERIM_CYL] * x_p, T_c,
+                         p[P.T_WALL], P_c, R, cp, p[P.G])
 
-    # piston and cable (sections 4, 5); the paper's inlet-momentum option
+    # rod-side chamber with its exhaust orifice (section 11.4)
+    P_r = P_atm
+    mdot_ex = 0.0
+    h_ex = 0.0
+    A_atm = A_p  # piston area the atmosphere pushes on
+    if rod_side:
+        A_r = A_p - p[P.A_ROD]
+        P_r = y[P.S_PR]
+        V_r = rod_volume(x_p, p)
+        T_r = gas_temperature(P_r, V_r, y[P.S_MR], R)
+        if P_r >= P_atm:
+            mdot_ex = nozzle_flow(p[P.S_EXHAUST], P_r, T_r, P_atm, 1.0 / k, p[P.B_CRIT],
+                                  p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL])[0]
+            h_ex = cp * T_r
+        else:
+            mdot_ex = -nozzle_flow(p[P.S_EXHAUST], P_atm, p[P.T_ATM], P_r, 1.0 / k,
+                                   p[P.B_CRIT], p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL])[0]
+            h_ex = cp * p[P.T_ATM]
+        A_atm = p[P.A_ROD]
+        dy[P.S_MR] = -mdot_ex
+        dy[P.S_PR] = (-k * R * (h_ex / cp) * mdot_ex + k * P_r * A_r * v_p) / V_r
+    else:
+        dy[P.S_MR] = 0.0
+        dy[P.S_PR] = 0.0
+
+    # piston force: gas on both faces and the rod's section (+ the paper's jet)
     F_jet = 0.0
     if p[P.INLET_MOMENTUM] != 0.0 and mdot > 0.0:
         F_jet = mdot * v_jet * p[P.COS_PHI]
-    F_p = (P_c - p[P.P_ATM]) * A_p + F_jet
-    T = cable_tension(F_p, n, eta)
+    if rod_side:
+        F_p = P_c * A_p - P_r * (A_p - A_atm) - P_atm * A_atm + F_jet
+    else:
+        F_p = (P_c - P_atm) * A_p + F_jet
+
+    # aerodynamics and thrust on the payload (section 11.6)
+    fx, fy, drag, thrust, airspeed = aero_forces(v, p)
+    mz = p[P.Y_AERO] * fx - p[P.X_AERO] * fy
+
+    # cable tension T = T0 - m_t a (sections 5, 11.4, 11.5)
+    piston_on = p[P.PISTON] != 0.0
+    m_p = p[P.M_PISTON]
+    stretch = 0.0
+    d_stretch = 0.0
+    a_p = 0.0
+    F_seal = 0.0
+    if elastic:
+        # spring-damper cable between the piston (own body) and the shuttle
+        stretch = n * x_p - s
+        d_stretch = n * v_p - cb * v
+        T0 = p[P.K_CABLE] * stretch + p[P.C_CABLE] * d_stretch if stretch > 0.0 else 0.0
+        m_t = 0.0
+        if piston_on:
+            F_seal = seal_force(v_p, p[P.F_COULOMB], p[P.F_STATIC], p[P.V_STRIBECK], p[P.C_SEAL],
+                                p[P.V_REG])
+        a_p = (F_p - F_seal - n * T0 / eta) / (m_p + n * n * p[P.M_CABLE_EQ])
+        if x_p <= 0.0 and v_p <= 0.0 and a_p < 0.0:
+            a_p = 0.0  # resting on the cylinder head
+    else:
+        m_e = p[P.M_CABLE_EQ] + (eta * m_p / (n * n) if piston_on else 0.0)
+        if piston_on:
+            if sliding:
+                F_seal = seal_force(v_p, p[P.F_COULOMB], p[P.F_STATIC], p[P.V_STRIBECK],
+                                    p[P.C_SEAL], 0.0)
+            else:
+                F_seal = min(max(F_p, 0.0), p[P.F_STATIC])  # held: up to breakaway
+        T0 = eta * (F_p - F_seal) / n - m_e * dcb * v * v
+        m_t = m_e * cb
+    aux[P.AX_T0] = T0
+    aux[P.AX_MT] = m_t
+    aux[P.AX_CB] = cb
+    aux[P.AX_SB] = sb
+    aux[P.AX_FX] = fx
+    aux[P.AX_FY] = fy
+    aux[P.AX_MZ] = mz
 
     # shuttle on the rail (section 6)
-    if stage == P.STAGE_SLIDING:
-        a, N1, N2, F1, F2 = shuttle_contact(p, mode, p[P.MU_K], T)
+    if sliding:
+        a, N1, N2, F1, F2 = contact_at(p, mode, p[P.MU_K], aux)
         a_s = a
-        v_p = piston_speed(v, n, p[P.COS_BETA])
         dx = v
     else:
         # held: impending slip with mu_s decides breakaway; the friction
         # carries what the pull exceeds of the slope force (the rear stop
         # takes the rest), shared in proportion to the normals
-        a_s, N1, N2, F1, F2 = shuttle_contact(p, mode, p[P.MU_S], T)
+        a_s, N1, N2, F1, F2 = contact_at(p, mode, p[P.MU_S], aux)
         a = 0.0
-        v_p = 0.0
         dx = 0.0
-        need = max(0.0, T * p[P.COS_BETA] - p[P.MASS] * p[P.G] * p[P.SIN_THETA])
+        need = max(0.0, T0 * cb - p[P.MASS] * p[P.G] * p[P.SIN_THETA] + fx)
         total = N1 + N2
         F1 = need * N1 / total if total > 0.0 else 0.5 * need
         F2 = need - F1
+    T = T0 - m_t * a
 
     dy[P.S_MT] = -mdot
-    dy[P.S_PT] = tank_pressure_rate(mdot, T_u, V_t, k, R)
+    dy[P.S_PT] = tank_pressure_rate(mdot, T_u, V_t, k, R) + (k - 1.0) * Q_t / V_t
     dy[P.S_MC] = mdot
-    dy[P.S_PC] = cylinder_pressure_rate(mdot, T_u, P_c, V_c, A_p, v_p, k, R)
+    dy[P.S_PC] = cylinder_pressure_rate(mdot, T_u, P_c, V_c, A_p, v_p, k, R) + (
+        (k - 1.0) * Q_c / V_c)
     dy[P.S_X] = dx
     dy[P.S_V] = a
-    # energy-audit integrals (section 8)
+    if elastic:
+        dy[P.S_XP] = v_p
+        dy[P.S_VP] = a_p
+        F_cable_p = n * T0 / eta  # force the piston puts into the cable
+        damp = p[P.C_CABLE] * d_stretch * d_stretch if stretch > 0.0 else 0.0
+    else:
+        dy[P.S_XP] = 0.0
+        dy[P.S_VP] = 0.0
+        if piston_on and sliding:
+            a_p = (cb * a + dcb * v * v) / n
+        F_cable_p = F_p - F_seal - (m_p * a_p if piston_on else 0.0)
+        damp = 0.0
+    # energy-audit integrals (sections 8, 11)
     dy[P.S_WF] = (F1 + F2) * dx
-    dy[P.S_WA] = p[P.P_ATM] * A_p * v_p
-    dy[P.S_WL] = (1.0 - eta) * F_p * v_p
+    dy[P.S_WA] = P_atm * A_atm * v_p
+    dy[P.S_WL] = (1.0 - eta) * F_cable_p * v_p
     dy[P.S_WJ] = F_jet * v_p
+    dy[P.S_WSEAL] = F_seal * v_p
+    dy[P.S_WDAMP] = damp
+    dy[P.S_Q] = Q_t + Q_c
+    dy[P.S_WDRAG] = drag * v
+    dy[P.S_WTHRUST] = thrust * v
+    dy[P.S_HEX] = mdot_ex * h_ex
 
     aux[P.AX_MDOT] = mdot
     aux[P.AX_CHOKED] = 1.0 if choked else 0.0
@@ -135,22 +319,27 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     aux[P.AX_F1] = F1
     aux[P.AX_F2] = F2
     aux[P.AX_ASTATIC] = a_s
-    aux[P.AX_AFREE] = free_acceleration(p)
+    aux[P.AX_AFREE] = fx / p[P.M_PAYLOAD] - p[P.G] * p[P.SIN_THETA]
     aux[P.AX_FJET] = F_jet
     aux[P.AX_AREA] = frac
-
-
-@njit(cache=True)
-def free_acceleration(p):
-    """Acceleration of the free payload along the rail [m/s^2] (section 6):
-    a_free = -g sin(theta) (no thrust or drag in the paper model)."""
-    return -p[P.G] * p[P.SIN_THETA]
+    aux[P.AX_FSEAL] = F_seal
+    aux[P.AX_QT] = Q_t
+    aux[P.AX_QC] = Q_c
+    aux[P.AX_MDOT_EX] = mdot_ex
+    aux[P.AX_STRETCH] = stretch
+    aux[P.AX_DRAG] = drag
+    aux[P.AX_THRUST] = thrust
+    aux[P.AX_AIRSPEED] = airspeed
+    aux[P.AX_PR] = P_r
 
 
 @njit(cache=True)
 def travel_limits(p):
-    """(shuttle travel at the piston's end of stroke, travel at the rail end) [m]."""
-    return shuttle_travel_at_stroke_end(p[P.STROKE], p[P.RATIO], p[P.COS_BETA]), p[P.X_RAIL]
+    """(shuttle travel at the piston's end of stroke, travel at the rail end) [m]
+    (with a rigid cable; an elastic cable's end of stroke is on x_p)."""
+    x_stroke = travel_at_payout(p[P.STROKE] * p[P.RATIO], p[P.COS_BETA], p[P.CABLE_GEOM] != 0.0,
+                                p[P.D_PULLEY], p[P.H_PULLEY], p[P.L_CABLE0])
+    return x_stroke, p[P.X_RAIL]
 
 
 @njit(cache=True)
@@ -171,8 +360,16 @@ def event_functions(t, y, p, stage, aux, g):
     function falls from > 0 to <= 0. Inactive events hold 1.0."""
     for i in range(N_EVENTS):
         g[i] = 1.0
+    # valve schedule (sections 2, 11.2): the kinks of the opening fraction
+    t_start = p[P.T_DELAY]
+    if t_start > 0.0:
+        g[EV_VALVE_START] = t_start - t
     if p[P.T_OPEN] > 0.0:
-        g[EV_VALVE_OPEN] = p[P.T_OPEN] - t
+        g[EV_VALVE_OPEN] = t_start + p[P.T_OPEN] - t
+    if p[P.T_CLOSE] > 0.0:
+        g[EV_VALVE_CLOSE] = p[P.T_CLOSE] - t
+        if p[P.T_CLOSING] > 0.0:
+            g[EV_VALVE_SHUT] = p[P.T_CLOSE] + p[P.T_CLOSING] - t
     g[EV_CONTACT_A] = aux[P.AX_N1]
     g[EV_CONTACT_B] = aux[P.AX_N2]
     q = y[P.S_PC] / y[P.S_PT]
@@ -180,13 +377,19 @@ def event_functions(t, y, p, stage, aux, g):
         d = q - flow_boundary(p, j)
         g[EV_FLOW_REGIME + 2 * j] = d
         g[EV_FLOW_REGIME + 2 * j + 1] = -d
+    if p[P.ELASTIC] != 0.0:
+        g[EV_SLACK] = aux[P.AX_STRETCH]
+        g[EV_TAUT] = -aux[P.AX_STRETCH]
     if stage == P.STAGE_HELD:
         g[EV_BREAKAWAY] = -aux[P.AX_ASTATIC]
     elif stage == P.STAGE_SLIDING:
         x_stroke, x_rail = travel_limits(p)
         g[EV_STICK] = y[P.S_V]
         g[EV_DECELERATION] = aux[P.AX_A] - aux[P.AX_AFREE]
-        g[EV_STROKE_END] = x_stroke - y[P.S_X]
+        if p[P.ELASTIC] != 0.0:
+            g[EV_STROKE_END] = (p[P.STROKE] - y[P.S_XP]) * p[P.RATIO]
+        else:
+            g[EV_STROKE_END] = x_stroke - y[P.S_X]
         g[EV_RAIL_END] = x_rail - y[P.S_X]
 
 
@@ -194,7 +397,8 @@ def event_functions(t, y, p, stage, aux, g):
 def event_scale(p, ev):
     """Natural size of event function ``ev``: an event is located once its
     function is within 1e-10 of this of zero."""
-    if ev == EV_VALVE_OPEN:
+    if ev == EV_VALVE_OPEN or ev == EV_VALVE_START or ev == EV_VALVE_CLOSE or (
+            ev == EV_VALVE_SHUT):
         return max(p[P.T_OPEN], 1e-3)
     if ev == EV_CONTACT_A or ev == EV_CONTACT_B:
         return p[P.MASS] * p[P.G] + 1.0
@@ -204,28 +408,80 @@ def event_scale(p, ev):
         return p[P.SCALE_V]
     if ev == EV_STROKE_END or ev == EV_RAIL_END:
         return p[P.SCALE_X]
+    if ev == EV_SLACK or ev == EV_TAUT:
+        return p[P.SCALE_X] * 1e-3
     return 1.0  # flow-regime boundaries: pressure ratios
+
+
+# lines of the energy audit (sections 8 and 11): stores, then the work and
+# heat that left (+) or entered (-) the system; they sum to the constant E
+E_TANK_GAS = 0
+E_CYLINDER_GAS = 1      # cylinder chamber, without the hose
+E_HOSE_GAS = 2          # gas in the hose volume (11.1)
+E_ROD_GAS = 3           # rod-side chamber (11.4)
+E_KINETIC = 4           # shuttle + payload
+E_TRANSMISSION_KINETIC = 5  # piston, pulley and cable (11.4, 11.5)
+E_POTENTIAL = 6
+E_CABLE_SPRING = 7      # elastic cable (11.5)
+E_RAIL_FRICTION = 8
+E_ATMOSPHERE = 9
+E_TRANSMISSION_LOSS = 10
+E_SEAL_FRICTION = 11    # 11.4
+E_CABLE_DAMPING = 12    # 11.5
+E_WALL_HEAT = 13        # minus the heat the walls gave the gas (11.3)
+E_AERO_DRAG = 14        # 11.6
+E_THRUST = 15           # minus the propeller's work (11.6)
+E_ROD_EXHAUST = 16      # enthalpy blown out of the rod side (11.4)
+E_INLET_JET = 17        # minus the inlet jet's work (paper option)
+N_ENERGY = 18
+
+
+@njit(cache=True)
+def energy_terms(y, p, e):
+    """Fill e (length N_ENERGY) with the energy-audit lines at state y [J]."""
+    k = p[P.K]
+    x = y[P.S_X]
+    v = y[P.S_V]
+    n = p[P.RATIO]
+    x_p = piston_travel(y, p)
+    V_c = p[P.V_0] + p[P.A_P] * x_p
+    M = p[P.MASS]
+    e[E_TANK_GAS] = internal_energy(y[P.S_PT], p[P.V_T], k)
+    e[E_CYLINDER_GAS] = internal_energy(y[P.S_PC], V_c - p[P.V_HOSE], k)
+    e[E_HOSE_GAS] = internal_energy(y[P.S_PC], p[P.V_HOSE], k)
+    e[E_ROD_GAS] = internal_energy(y[P.S_PR], rod_volume(x_p, p), k) if p[P.ROD_SIDE] else 0.0
+    e[E_KINETIC] = 0.5 * M * v * v
+    m_p = p[P.M_PISTON]
+    if p[P.ELASTIC] != 0.0:
+        v_p = y[P.S_VP]
+        e[E_TRANSMISSION_KINETIC] = 0.5 * (m_p + n * n * p[P.M_CABLE_EQ]) * v_p * v_p
+        stretch = cable_stretch(y, p)
+        e[E_CABLE_SPRING] = 0.5 * p[P.K_CABLE] * stretch * stretch if stretch > 0.0 else 0.0
+    else:
+        v_c = v * cable_state(x, p)[0]  # cable speed
+        m_pist = m_p if p[P.PISTON] != 0.0 else 0.0
+        e[E_TRANSMISSION_KINETIC] = 0.5 * (m_pist / (n * n) + p[P.M_CABLE_EQ]) * v_c * v_c
+        e[E_CABLE_SPRING] = 0.0
+    e[E_POTENTIAL] = M * p[P.G] * x * p[P.SIN_THETA]
+    e[E_RAIL_FRICTION] = y[P.S_WF]
+    e[E_ATMOSPHERE] = y[P.S_WA]
+    e[E_TRANSMISSION_LOSS] = y[P.S_WL]
+    e[E_SEAL_FRICTION] = y[P.S_WSEAL]
+    e[E_CABLE_DAMPING] = y[P.S_WDAMP]
+    e[E_WALL_HEAT] = -y[P.S_Q]
+    e[E_AERO_DRAG] = y[P.S_WDRAG]
+    e[E_THRUST] = -y[P.S_WTHRUST]
+    e[E_ROD_EXHAUST] = y[P.S_HEX]
+    e[E_INLET_JET] = -y[P.S_WJ]
 
 
 @njit(cache=True)
 def total_energy(y, p):
-    """E of model.md section 8: gas internal energy + kinetic + potential +
-    friction, atmosphere and transmission work - inlet-jet work [J]. It is
-    constant along every exact solution."""
-    k = p[P.K]
-    x = y[P.S_X]
-    V_c = p[P.V_0] + p[P.A_P] * piston_position(x, p[P.RATIO], p[P.COS_BETA])
-    M = p[P.MASS]
-    return (
-        internal_energy(y[P.S_PT], p[P.V_T], k)
-        + internal_energy(y[P.S_PC], V_c, k)
-        + 0.5 * M * y[P.S_V] ** 2
-        + M * p[P.G] * x * p[P.SIN_THETA]
-        + y[P.S_WF]
-        + y[P.S_WA]
-        + y[P.S_WL]
-        - y[P.S_WJ]
-    )
+    """E of model.md sections 8 and 11: the sum of the energy-audit lines of
+    :func:`energy_terms` [J]. It is constant along every exact solution."""
+    e = np.empty(N_ENERGY)
+    energy_terms(y, p, e)
+    return e.sum()
 
 
 @njit(cache=True)

@@ -11,31 +11,54 @@ from . import params as P
 @njit(cache=True)
 def nominal_size(p, i):
     """Nominal magnitude of state i, so one dimensionless atol fits all states."""
-    if i == P.S_MT or i == P.S_MC:
+    if i == P.S_MT or i == P.S_MC or i == P.S_MR:
         return p[P.SCALE_M]
-    if i == P.S_PT or i == P.S_PC:
+    if i == P.S_PT or i == P.S_PC or i == P.S_PR:
         return p[P.SCALE_P]
-    if i == P.S_X:
+    if i == P.S_X or i == P.S_XP:
         return p[P.SCALE_X]
-    if i == P.S_V:
+    if i == P.S_V or i == P.S_VP:
         return p[P.SCALE_V]
     return p[P.SCALE_E]
 
 
 @njit(cache=True)
+def states_in_use(p):
+    """Number of states the launcher's model uses: the paper's 6 physical
+    states and 4 audit integrals, plus those of the options switched on
+    (model.md section 11). States of options that are off stay zero."""
+    n = 10
+    if p[P.ROD_SIDE] != 0.0:
+        n += 3  # rod-side mass, pressure, exhaust enthalpy
+    if p[P.ELASTIC] != 0.0:
+        n += 3  # piston position, speed, damper work
+    if p[P.PISTON] != 0.0:
+        n += 1  # seal work
+    if p[P.HEAT] != 0.0:
+        n += 1  # wall heat
+    if p[P.AERO] != 0.0:
+        n += 2  # drag and thrust work
+    return n
+
+
+@njit(cache=True)
 def error_norm(err, y0, y1, p, rtol, atol):
-    """RMS of the local error scaled per state: atol x nominal size + rtol x |y|."""
+    """RMS of the local error scaled per state (atol x nominal size + rtol x
+    |y|) over the states in use (the unused ones have zero error)."""
     total = 0.0
     for i in range(P.N_STATES):
         sc = atol * nominal_size(p, i) + rtol * max(abs(y0[i]), abs(y1[i]))
         total += (err[i] / sc) ** 2
-    return math.sqrt(total / P.N_STATES)
+    return math.sqrt(total / states_in_use(p))
 
 
 @njit(cache=True)
-def state_ok(y):
-    """Finite, with positive gas masses and pressures."""
+def state_ok(y, p):
+    """Finite, with positive gas masses and pressures (the rod side's too
+    when it is modelled)."""
     for i in range(P.N_STATES):
         if not math.isfinite(y[i]):
             return False
+    if p[P.ROD_SIDE] != 0.0 and (y[P.S_MR] <= 0.0 or y[P.S_PR] <= 0.0):
+        return False
     return y[P.S_MT] > 0.0 and y[P.S_PT] > 0.0 and y[P.S_MC] > 0.0 and y[P.S_PC] > 0.0

@@ -36,17 +36,19 @@ from .dynamics import (
     EV_STICK,
     EV_STROKE_END,
     N_EVENTS,
+    contact_at,
     evaluate,
     event_functions,
     event_scale,
     initial_mode,
-    shuttle_contact,
-    shuttle_mode,
+    mode_at,
+    rod_volume,
     total_energy,
 )
 from .error_control import state_ok
 from .rosenbrock import N_WORK, dense_output, jacobian, rodas4_step
 from .runge_kutta import dopri5_step, rk4_step
+from .valve import valve_moving
 
 METHOD_RK4 = 0
 METHOD_DOPRI5 = 1
@@ -223,6 +225,9 @@ def initial_state(p):
     y[P.S_MT] = p[P.P_T0] * p[P.V_T] / (p[P.R] * p[P.T_T0])
     y[P.S_PC] = p[P.P_ATM]
     y[P.S_MC] = p[P.P_ATM] * p[P.V_0] / (p[P.R] * p[P.T_ATM])
+    if p[P.ROD_SIDE] != 0.0:  # rod side at ambient, piston at x_p = 0 (section 11.4)
+        y[P.S_PR] = p[P.P_ATM]
+        y[P.S_MR] = p[P.P_ATM] * rod_volume(0.0, p) / (p[P.R] * p[P.T_ATM])
     return y
 
 
@@ -321,13 +326,13 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
         else:
             if method == METHOD_RODAS4 and need_jac:
                 jacobian(t, y, f0, p, stage, mode, J, K, aux)
-                nfev += 7 if t < p[P.T_OPEN] else 6
+                nfev += 7 if valve_moving(t, p) else 6
                 need_jac = False
             h_try = min(h, h_max, t_max - t)
             err = _take_step(method, t, y, f0, h_try, p, stage, mode, K, J, LU, y1, aux,
                              rtol, atol)
             nfev += step_evals
-            ok = state_ok(y1)
+            ok = state_ok(y1, p)
             if method != METHOD_RK4:
                 if not ok or not math.isfinite(err) or err > 1.0:
                     n_rej += 1
@@ -393,21 +398,20 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
             # state transition at the event (model.md sections 1 and 6)
             evaluate(t, y, p, stage, mode, f1, aux)
             _accumulate(acc, y, aux, stage, p)
-            T = aux[P.AX_TCABLE]
             before = mode
             if ev == EV_BREAKAWAY:
                 stage = P.STAGE_SLIDING
-                mode = shuttle_mode(p, mode, p[P.MU_K], T)
+                mode = mode_at(p, mode, p[P.MU_K], aux)
                 acc[ACC_T_BREAK] = t
             elif ev == EV_CONTACT_A or ev == EV_CONTACT_B:
                 flipped = mode ^ (1 if ev == EV_CONTACT_A else 2)
                 mu = p[P.MU_K] if stage == P.STAGE_SLIDING else p[P.MU_S]
-                mode = shuttle_mode(p, flipped, mu, T)
+                mode = mode_at(p, flipped, mu, aux)
             elif ev == EV_STICK:
                 y[P.S_V] = 0.0
                 if math.isnan(acc[ACC_T_STICK]):
                     acc[ACC_T_STICK] = t
-                a_s = shuttle_contact(p, mode, p[P.MU_S], T)[0]
+                a_s = contact_at(p, mode, p[P.MU_S], aux)[0]
                 if a_s <= 0.0:
                     stage = P.STAGE_HELD
             elif ev == EV_DECELERATION or ev == EV_STROKE_END or ev == EV_RAIL_END:
@@ -451,7 +455,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
             if g0[EV_CONTACT_A] < -tol or g0[EV_CONTACT_B] < -tol:
                 mu = p[P.MU_K] if stage == P.STAGE_SLIDING else p[P.MU_S]
                 before = mode
-                mode = shuttle_mode(p, mode, mu, aux[P.AX_TCABLE])
+                mode = mode_at(p, mode, mu, aux)
                 if mode < 0:
                     status = ST_LEFT_RAIL
                     mode = before

@@ -66,7 +66,62 @@ C_CHOKED = 46    # gas.nozzle_constants
 C_SUB = 47
 C_TAIL = 48
 
-N_PARAMS = 49
+
+# -- options beyond the paper (model.md section 11); every one off by default --
+# 11.2 valve timing: opening law, delay, closing
+VALVE_LAW = 49     # 0: linear ramp, 1: smooth (smoothstep 3s^2 - 2s^3)
+T_DELAY = 50       # opening delay: the valve starts to open at this time [s]
+T_CLOSE = 51       # the valve starts to close at this time [s] (inf: never)
+T_CLOSING = 52     # closing duration [s] (0: instantaneous)
+# 11.3 wall heat transfer (walls at constant temperature)
+HEAT = 53          # 0: adiabatic, 1: constant coefficients, 2: natural convection
+H_TANK = 54        # tank heat-transfer coefficient [W/(m^2 K)] (HEAT = 1)
+A_TANK = 55        # tank inner wall area [m^2]
+H_CYL = 56         # cylinder heat-transfer coefficient [W/(m^2 K)] (HEAT = 1)
+A_CYL0 = 57        # cylinder wall area at x_p = 0 (head, piston face, hose) [m^2]
+PERIM_CYL = 58     # bore perimeter: wall area per metre of piston travel [m]
+T_WALL = 59        # wall temperature [K]
+# 11.4 piston, rod and seals
+M_PISTON = 60      # piston + rod mass [kg] (its own body when the cable is elastic)
+PISTON = 61        # 1: piston inertia and seal friction on
+F_COULOMB = 62     # seal Coulomb force [N]
+F_STATIC = 63      # seal breakaway force (Stribeck peak) [N]
+V_STRIBECK = 64    # Stribeck velocity [m/s]
+C_SEAL = 65        # seal viscous coefficient [N s/m]
+V_REG = 66         # seal friction regularisation speed (elastic cable only) [m/s]
+ROD_SIDE = 67      # 1: rod-side chamber with an exhaust orifice (else vented)
+A_ROD = 68         # rod cross-section [m^2]
+V_R0 = 69          # rod-side dead volume [m^3]
+S_EXHAUST = 70     # exhaust orifice effective area Cd*A [m^2]
+# 11.5 transmission: inertia, elasticity, geometry
+M_CABLE_EQ = 71    # pulley J/r^2 + cable mass, moving at cable speed [kg] (0: off)
+ELASTIC = 72       # 1: cable as a spring-damper (piston becomes its own body)
+K_CABLE = 73       # cable stiffness [N/m]
+C_CABLE = 74       # cable damping [N s/m]
+CABLE_GEOM = 75    # 1: cable angle from the pulley position (else constant BETA)
+D_PULLEY = 76      # along-rail distance from the pull point at x = 0 to the pulley [m]
+H_PULLEY = 77      # pulley offset below the pull point's path [m]
+L_CABLE0 = 78      # cable length pull point - pulley at x = 0, sqrt(D^2 + H^2) [m] (derived)
+# 11.6 aircraft aerodynamics and thrust (forces at the payload CG)
+AERO = 79          # 1: on
+CDA = 80           # 0.5 rho C_D A_ref [kg/m]
+CLA = 81           # 0.5 rho C_L A_ref [kg/m]
+V_WIND = 82        # headwind [m/s]
+THRUST0 = 83       # propeller thrust at zero airspeed [N]
+THRUST1 = 84       # thrust slope with airspeed [N/(m/s)]
+X_AERO = 85        # point of action (payload CG) in the shuttle frame [m]
+Y_AERO = 86
+N_DYN_USED = 87    # leading dynamic states the Rosenbrock Jacobian and LU handle (6, 8, 10)
+# 11.7 brake phase after separation (post-processed, closed form)
+BRAKE = 88         # 0: none, 1: constant force, 2: spring-damper, 3: hydraulic (c v^2)
+F_BRAKE = 89       # constant brake force [N] (also the preload of kinds 2, 3)
+K_BRAKE = 90       # brake spring stiffness [N/m]
+C_BRAKE = 91       # brake linear damping [N s/m]
+C_HYD = 92         # hydraulic damper coefficient [N s^2/m^2]
+STALL_SPEED = 93   # payload stall speed [m/s] (NaN: not given)
+V_HOSE = 94        # hose volume, part of the dead volume [m^3] (11.1)
+
+N_PARAMS = 95
 
 # state vector layout (section 7, plus the energy-audit integrals of section 8)
 S_MT = 0     # tank gas mass [kg]
@@ -75,11 +130,22 @@ S_MC = 2     # cylinder gas mass [kg]
 S_PC = 3     # cylinder pressure, absolute [Pa]
 S_X = 4      # shuttle travel [m]
 S_V = 5      # shuttle velocity [m/s]
-S_WF = 6     # work done against rail friction [J]
-S_WA = 7     # work done pushing the atmosphere off the piston's vented side [J]
-S_WL = 8     # work lost in the transmission, (1 - eta) of the piston work [J]
-S_WJ = 9     # work done by the inlet-jet momentum force (a source) [J]
-N_STATES = 10
+S_MR = 6     # rod-side gas mass [kg] (ROD_SIDE)
+S_PR = 7     # rod-side pressure, absolute [Pa] (ROD_SIDE)
+S_XP = 8     # piston position [m] (ELASTIC; else it follows from x)
+S_VP = 9     # piston speed [m/s] (ELASTIC)
+N_DYN = 10   # states that can feed back into the derivatives
+S_WF = 10    # work done against rail friction [J]
+S_WA = 11    # work done pushing the atmosphere (vented rod side, or the rod's section) [J]
+S_WL = 12    # work lost in the transmission, (1 - eta) of the piston work [J]
+S_WJ = 13    # work done by the inlet-jet momentum force (a source) [J]
+S_WSEAL = 14  # work against seal friction [J]
+S_WDAMP = 15  # energy dissipated in the cable damper [J]
+S_Q = 16     # heat from the walls into the gas, tank + cylinder [J]
+S_WDRAG = 17  # work against aerodynamic drag [J]
+S_WTHRUST = 18  # work done by the propeller thrust (a source) [J]
+S_HEX = 19   # enthalpy exhausted from the rod side to the atmosphere [J]
+N_STATES = 20
 
 # stages (model.md section 1)
 STAGE_HELD = 0     # stationary: held by static friction (or the rear stop)
@@ -105,4 +171,20 @@ AX_ASTATIC = 14  # acceleration at impending slip with mu_s (breakaway test) [m/
 AX_AFREE = 15    # free-flight acceleration of the payload along the rail [m/s^2]
 AX_FJET = 16     # inlet momentum force on the piston [N]
 AX_AREA = 17     # valve opening fraction [-]
-N_AUX = 18
+AX_T0 = 18       # cable tension before the transmission-inertia term [N]
+AX_MT = 19       # transmission inertia coefficient: tension = T0 - MT * a [kg]
+AX_CB = 20       # cos(beta), cable angle below the rail [-]
+AX_SB = 21       # sin(beta)
+AX_FX = 22       # aerodynamic + thrust force along the rail on the payload [N]
+AX_FY = 23       # lift, normal to the rail [N]
+AX_MZ = 24       # their moment about wheel A (section 6 sign convention) [N m]
+AX_FSEAL = 25    # seal friction force [N]
+AX_QT = 26       # heat flow from the wall into the tank gas [W]
+AX_QC = 27       # heat flow from the wall into the cylinder gas [W]
+AX_MDOT_EX = 28  # rod-side exhaust mass flow, + out to the atmosphere [kg/s]
+AX_STRETCH = 29  # cable stretch [m] (ELASTIC)
+AX_DRAG = 30     # aerodynamic drag [N]
+AX_THRUST = 31   # propeller thrust [N]
+AX_AIRSPEED = 32  # payload airspeed, ground speed + headwind [m/s]
+AX_PR = 33       # rod-side pressure, absolute [Pa] (P_atm when vented)
+N_AUX = 34

@@ -355,3 +355,74 @@ def envelope_chart(data, *, mass="payload.mass", pressure="tank.pressure_gauge",
     title = "launch envelope: launch velocity and peak acceleration"
     ax.set_title(f"{launcher} {title}" if launcher else title.capitalize(), fontsize=10)
     return fig
+
+
+_OPTION_PANELS = ("cylinder_pressure_gauge", "shuttle_velocity", "shuttle_acceleration_g",
+                  "cable_tension")
+
+
+def option_comparison(results, labels, axes=None, *, fig=None, title=None) -> Figure:
+    """Time histories of several variants of one launcher overlaid, as drawn
+    by ``uavlaunch compare``: (a) cylinder pressure [bar gauge], (b) shuttle
+    velocity [m/s], (c) acceleration [g] and (d) cable pull force [kN]
+    against time [ms], one line per variant, a dot at each separation and a
+    legend naming the variants.
+
+    Parameters
+    ----------
+    results : sequence of LaunchResult or None
+        One per variant, the first usually the baseline (drawn black and
+        thicker). A None entry (a variant whose run failed) draws nothing but
+        keeps its colour, so colours follow the variants' order.
+    labels : sequence of str
+        The legend label of each variant, same length as ``results``.
+    axes : four Axes, optional
+        Where to draw. Default: four stacked Axes in ``fig``, or in a new
+        Figure when ``fig`` is None too.
+    fig : Figure, optional
+        The Figure to add the four Axes to (ignored when ``axes`` is given).
+    title : str, optional
+        The figure's title (default: "Physics options compared").
+
+    Returns
+    -------
+    The Figure (never shown).
+    """
+    results, labels = list(results), [str(label) for label in labels]
+    if len(results) != len(labels):
+        raise ValueError(f"option_comparison: {len(results)} results but {len(labels)} labels")
+    if axes is None and fig is not None:
+        axes = fig.subplots(len(_OPTION_PANELS), 1, sharex=True, squeeze=False)[:, 0]
+    fig, axes = _axes(axes, len(_OPTION_PANELS), (7.5, 9.5))
+    styles = ("-", "--", "-.", ":")
+    handles = []
+    for i, (result, label) in enumerate(zip(results, labels, strict=True)):
+        if i == 0:
+            color, lw, ls = "k", 1.8, "-"
+        else:
+            color, lw, ls = f"C{(i - 1) % 10}", 1.3, styles[(i - 1) // 10 % len(styles)]
+        if result is None:
+            continue
+        df = result.timeseries
+        t = _scaled(df, "time")
+        for j, (ax, column) in enumerate(zip(axes, _OPTION_PANELS, strict=True)):
+            y = _scaled(df, column)
+            (line,) = ax.plot(t, y, color=color, lw=lw, ls=ls, label=label)
+            if result.separated:
+                ax.plot(t[-1], y[-1], "o", color=color, ms=4)
+            if j == 0:
+                handles.append(line)
+    for ax, column, letter in zip(axes, _OPTION_PANELS, "abcd", strict=True):
+        ax.set_ylabel(f"({letter}) {_SCALE[column][1]}")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel(_SCALE["time"][1])
+    engine = fig.get_layout_engine()
+    if len(handles) > 5 and engine is not None and "Constrained" in type(engine).__name__:
+        # many variants: below the panels, not over the lines
+        fig.legend(handles=handles, fontsize=7, loc="outside lower center",
+                   ncol=min(3, len(handles)))
+    elif handles:
+        axes[0].legend(handles=handles, fontsize=7, loc="best",
+                       ncol=1 if len(handles) <= 6 else 2)
+    fig.suptitle(title or "Physics options compared", fontsize=11)
+    return fig

@@ -36,7 +36,22 @@ def summary_rows(result) -> list[tuple[str, str]]:
         ("final tank pressure", f"{s.tank_pressure_final_gauge / BAR:.4g} bar gauge"),
         ("final cylinder pressure", f"{s.cylinder_pressure_final_gauge / BAR:.4g} bar gauge"),
         ("air used", _fmt(s.air_mass_used * 1e3, unit="g")),
+        ("mean payload acceleration", _fmt(s.payload_mean_acceleration_g, unit="g")),
     ]
+    options = cfg.options_enabled() if hasattr(cfg, "options_enabled") else []
+    if options:
+        rows.insert(4, ("physics options (section 11)", ", ".join(options)))
+    if s.launch_airspeed is not None and cfg.model.aero.enabled:
+        rows.append(("launch airspeed", _fmt(s.launch_airspeed, unit="m/s")
+                     + f" (headwind {cfg.model.aero.headwind:.3g} m/s)"))
+    if s.stall_margin is not None:
+        rows.append(("stall margin", f"{s.stall_margin:.3f} (airspeed / stall speed)"))
+    if s.brake_stopping_distance is not None:
+        rows.append(("brake: stopping distance", _fmt(s.brake_stopping_distance, unit="m")))
+        rows.append(("brake: peak deceleration", _fmt(s.brake_peak_deceleration_g, unit="g")))
+        rows.append(("brake: rail left after stop", _fmt(s.brake_rail_margin, unit="m")))
+    for w in s.warnings:
+        rows.append(("WARNING", w))
     return rows
 
 
@@ -47,6 +62,8 @@ def energy_rows(result) -> list[tuple[str, str]]:
     for k, v in E.final.items():
         if k == "inlet_jet_work" and v == 0.0:
             continue  # option off
+        if k in ("wall_heat", "thrust_work", "inlet_jet_work"):
+            k += " (- = energy in)"
         rows.append((k.replace("_", " "), f"{v / 1e3:.5g} kJ ({100 * v / E0:.3g} %)"))
     rows.append(("audit residual", f"{E.residual:.3g} J ({E.relative_residual:.2e} of E0)"))
     return rows
@@ -62,7 +79,7 @@ def summary_text(result) -> str:
             f"  {e.time:9.5f} s  x = {e.position:7.4f} m  v = {e.velocity:7.3f} m/s  "
             f"{e.name}: {e.cause}"
         )
-    lines.append("Energy audit (model.md section 8)")
+    lines.append("Energy audit (model.md sections 8, 11)")
     lines += [f"  {k:<{width}}  {v}" for k, v in energy_rows(result)]
     st = result.solver
     lines.append(

@@ -27,13 +27,24 @@ from .dynamics import (
     EV_FLOW_REGIME,
     EV_MODE_RESELECT,
     EV_RAIL_END,
+    EV_SLACK,
     EV_STICK,
     EV_STROKE_END,
+    EV_TAUT,
+    EV_VALVE_CLOSE,
     EV_VALVE_OPEN,
+    EV_VALVE_SHUT,
+    EV_VALVE_START,
 )
 from .integrators import ACC_E0, ACC_E_END
 from .outputs import jsonable
-from .summary import SEPARATION_REASONS, SUMMARY_KEYS, summary_columns
+from .summary import (
+    PAPER_ENERGY_KEYS,
+    SEPARATION_REASONS,
+    STALL_MARGIN_WARNING,
+    SUMMARY_KEYS,
+    summary_columns,
+)
 
 # units of the time-series columns (SI)
 UNITS = {
@@ -48,7 +59,28 @@ UNITS = {
     "shuttle_acceleration_g": "g", "cable_tension": "N",
     "normal_force_A": "N", "normal_force_B": "N", "friction_A": "N", "friction_B": "N",
     "friction_total": "N", "inlet_jet_force": "N", "energy_residual": "J",
+    # columns of the options of model.md section 11 (present only when used)
+    "rod_side_pressure_abs": "Pa", "rod_side_pressure_gauge": "Pa", "exhaust_mass_flow": "kg/s",
+    "seal_friction": "N", "tank_wall_heat_flow": "W", "cylinder_wall_heat_flow": "W",
+    "cable_stretch": "m", "cable_angle": "rad", "aero_drag": "N", "thrust": "N",
+    "airspeed": "m/s", "lift": "N",
 }
+
+# option columns of the time series: (column, params flag index, values)
+_OPTION_COLUMNS = (
+    ("rod_side_pressure_abs", P.ROD_SIDE, lambda Y, aux, p: aux[:, P.AX_PR]),
+    ("rod_side_pressure_gauge", P.ROD_SIDE, lambda Y, aux, p: aux[:, P.AX_PR] - p[P.P_ATM]),
+    ("exhaust_mass_flow", P.ROD_SIDE, lambda Y, aux, p: aux[:, P.AX_MDOT_EX]),
+    ("seal_friction", P.PISTON, lambda Y, aux, p: aux[:, P.AX_FSEAL]),
+    ("tank_wall_heat_flow", P.HEAT, lambda Y, aux, p: aux[:, P.AX_QT]),
+    ("cylinder_wall_heat_flow", P.HEAT, lambda Y, aux, p: aux[:, P.AX_QC]),
+    ("cable_stretch", P.ELASTIC, lambda Y, aux, p: aux[:, P.AX_STRETCH]),
+    ("cable_angle", P.CABLE_GEOM, lambda Y, aux, p: np.arctan2(aux[:, P.AX_SB], aux[:, P.AX_CB])),
+    ("aero_drag", P.AERO, lambda Y, aux, p: aux[:, P.AX_DRAG]),
+    ("lift", P.AERO, lambda Y, aux, p: aux[:, P.AX_FY]),
+    ("thrust", P.AERO, lambda Y, aux, p: aux[:, P.AX_THRUST]),
+    ("airspeed", P.AERO, lambda Y, aux, p: aux[:, P.AX_AIRSPEED]),
+)
 
 
 @dataclass(frozen=True)
@@ -105,6 +137,12 @@ class Summary:
     cylinder_pressure_final: float
     air_mass_used: float
     energy_audit_residual: float
+    launch_airspeed: float | None
+    stall_margin: float | None
+    payload_mean_acceleration_g: float | None
+    brake_stopping_distance: float | None
+    brake_peak_deceleration_g: float | None
+    brake_rail_margin: float | None
     energy: dict[str, float]
     tank_pressure_final_gauge: float
     cylinder_pressure_final_gauge: float
@@ -113,6 +151,7 @@ class Summary:
     payload_kinetic_energy: float
     steps: int
     method: str
+    warnings: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -138,6 +177,11 @@ class LaunchResult:
         columns and units in :data:`UNITS` (also ``df.attrs["units"]``)."""
         return self._timeseries.copy()
 
+    @property
+    def units(self) -> dict[str, str]:
+        """Units of the time-series columns present in this result."""
+        return {c: UNITS[c] for c in self._timeseries.columns}
+
     # -- export ---------------------------------------------------------
     def metadata(self) -> dict[str, Any]:
         """Version, full resolved config and solver statistics."""
@@ -154,7 +198,7 @@ class LaunchResult:
         d["energy"] = asdict(self.energy)
         if timeseries:
             df = self._timeseries
-            d["units"] = UNITS
+            d["units"] = self.units
             d["timeseries"] = {c: df[c].tolist() for c in df.columns}
         return d
 
@@ -172,7 +216,7 @@ class LaunchResult:
             f"# uavlaunch {self.version}",
             "# config: " + json.dumps(jsonable(meta["config"])),
             "# summary: " + json.dumps(jsonable(self.summary.to_dict())),
-            "# units: " + json.dumps(UNITS),
+            "# units: " + json.dumps(self.units),
         ]
         with open(path, "w", newline="") as f:
             f.write("\n".join(lines) + "\n")
@@ -186,7 +230,7 @@ class LaunchResult:
         table = pa.Table.from_pandas(self._timeseries, preserve_index=False)
         meta = dict(table.schema.metadata or {})
         meta[b"uavlaunch"] = json.dumps(
-            jsonable({**self.metadata(), "summary": self.summary.to_dict(), "units": UNITS})
+            jsonable({**self.metadata(), "summary": self.summary.to_dict(), "units": self.units})
         ).encode()
         pq.write_table(table.replace_schema_metadata(meta), path)
 
@@ -221,11 +265,24 @@ class LaunchResult:
 
 
 def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
-    events = [Event("valve-opens", 0.0, 0.0, 0.0, "valve starts to open (t = 0)")]
+    if p[P.T_DELAY] > 0.0:
+        first = f"valve commanded open (t = 0); it starts to open after {p[P.T_DELAY]:.4g} s"
+    else:
+        first = "valve starts to open (t = 0)"
+    events = [Event("valve-opens", 0.0, 0.0, 0.0, first)]
+    timing = {
+        EV_VALVE_START: ("valve-start", "valve starts to open (end of the opening delay)"),
+        EV_VALVE_CLOSE: ("valve-closing", "valve starts to close (closing command)"),
+        EV_VALVE_SHUT: ("valve-shut", "valve fully closed"),
+        EV_SLACK: ("cable-slack", "elastic cable goes slack (stretch reaches zero)"),
+        EV_TAUT: ("cable-taut", "elastic cable is taut again"),
+    }
     for code, t, y, mode, before in zip(ev_code, ev_t, ev_y, ev_mode, modes_before, strict=True):
         t, x, v = float(t), float(y[P.S_X]), float(y[P.S_V])
         code = int(code)
-        if code == EV_VALVE_OPEN:
+        if code in timing:
+            events.append(Event(timing[code][0], t, x, v, timing[code][1]))
+        elif code == EV_VALVE_OPEN:
             events.append(Event("valve-open", t, x, v, "valve fully open (end of opening ramp)"))
         elif code == EV_BREAKAWAY:
             cause = "driving force exceeds maximum static friction"
@@ -263,6 +320,27 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
             }[code]
             events.append(Event("separation", t, x, v, f"{SEPARATION_REASONS[code]}: {cause}"))
     return tuple(events)
+
+
+def _warnings(p, cols) -> tuple[str, ...]:
+    """Engineering warnings about a completed launch (model.md section 11)."""
+    out = []
+    margin = float(cols["stall_margin"])
+    if math.isfinite(margin) and margin < STALL_MARGIN_WARNING:
+        out.append(
+            f"stall margin {margin:.3f} is below {STALL_MARGIN_WARNING}: launch airspeed "
+            f"{float(cols['launch_airspeed']):.3g} m/s against a stall speed of "
+            f"{p[P.STALL_SPEED]:.3g} m/s (model.aero.stall_speed)")
+    rail = float(cols["brake_rail_margin"])
+    stop = float(cols["brake_stopping_distance"])
+    if stop == math.inf:
+        out.append("the brake cannot stop the shuttle: brake, friction and slope do not "
+                   "resist its motion (model.brake)")
+    elif math.isfinite(rail) and rail < 0.0:
+        out.append(
+            f"the rail is too short for the brake: the shuttle needs {stop:.3g} m to stop but "
+            f"has {stop + rail:.3g} m of rail left (model.brake)")
+    return tuple(out)
 
 
 def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_y, ev_mode,
@@ -308,7 +386,10 @@ def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_
             "energy_residual": energy - energy[0],
         }
     )
-    df.attrs["units"] = dict(UNITS)
+    for name, flag, values in _OPTION_COLUMNS:
+        if p[flag] != 0.0:
+            df[name] = values(Y, aux, p)
+    df.attrs["units"] = {c: UNITS[c] for c in df.columns}
 
     modes_before = []
     prev = int(mode[0])
@@ -319,8 +400,11 @@ def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_
     cols, initial, final = summary_columns(p, Y[0], Y[-1], acc)
     E0 = float(acc[ACC_E0])
     residual = float(acc[ACC_E_END] - acc[ACC_E0])
+    # the paper's lines always; an option's line when it holds energy
+    used = {k for k, v in final.items() if k in PAPER_ENERGY_KEYS or float(v) != 0.0}
     audit = EnergyAudit(
-        {k: float(v) for k, v in initial.items()}, {k: float(v) for k, v in final.items()},
+        {k: float(v) for k, v in initial.items() if k in used or float(v) != 0.0},
+        {k: float(v) for k, v in final.items() if k in used},
         residual, residual / E0,
     )
 
@@ -339,6 +423,7 @@ def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_
         payload_kinetic_energy=value("payload_kinetic_energy"),
         steps=stats["steps"],
         method=stats["method"],
+        warnings=_warnings(p, cols),
     )
     return LaunchResult(
         config=launcher, summary=summary, events=events, energy=audit, solver=stats,

@@ -8,9 +8,12 @@ solves six linear systems with the one matrix E = I / (gamma h) - J.
 
 The Jacobian J is computed by forward differences of the same
 :func:`uavlaunch.dynamics.evaluate` every integrator uses. Only the six
-physical states (gas masses and pressures, position, velocity) feed back
-into the derivatives; the four energy-audit integrals do not, so J has zero
-columns there and the linear solve factors only the 6 x 6 block.
+physical states (gas masses and pressures, position, velocity; and the
+rod-side gas and the piston of the options of model.md section 11) feed
+back into the derivatives; the energy-audit integrals do not, so J has zero
+columns there and the linear solve factors only the leading block of the
+states in use (params.N_DYN_USED: 6 for the paper model, 8 or 10 with the
+options).
 """
 
 import math
@@ -21,8 +24,7 @@ from numba import njit
 from . import params as P
 from .dynamics import evaluate
 from .error_control import error_norm, nominal_size
-
-N_DYN = 6  # states that feed back into f: m_t, P_t, m_c, P_c, x, v
+from .valve import valve_moving
 
 GAMMA = 0.25
 C2, C3, C4 = 0.386, 0.21, 0.63
@@ -64,15 +66,22 @@ N_WORK = 13
 
 
 @njit(cache=True)
+def dynamic_size(p):
+    """Number of leading states that feed back into f (at least the paper's 6)."""
+    return max(6, int(p[P.N_DYN_USED]))
+
+
+@njit(cache=True)
 def jacobian(t, y, f0, p, stage, mode, J, K, aux):
-    """Forward-difference Jacobian J[:, :N_DYN] = df/dy and, while the valve
-    is still opening, K[_DFDT] = df/dt (zero otherwise)."""
+    """Forward-difference Jacobian J[:, :N_DYN_USED] = df/dy and, while the
+    valve is opening or closing, K[_DFDT] = df/dt (zero otherwise)."""
     n = P.N_STATES
+    nd = dynamic_size(p)
     ys = K[_YS]
     fs = K[_FS]
     for i in range(n):
         ys[i] = y[i]
-    for j in range(N_DYN):
+    for j in range(nd):
         delta = _EPS_SQRT * max(abs(y[j]), nominal_size(p, j))
         ys[j] = y[j] + delta
         evaluate(t, ys, p, stage, mode, fs, aux)
@@ -80,7 +89,7 @@ def jacobian(t, y, f0, p, stage, mode, J, K, aux):
             J[i, j] = (fs[i] - f0[i]) / delta
         ys[j] = y[j]
     dfdt = K[_DFDT]
-    if t < p[P.T_OPEN]:
+    if valve_moving(t, p):
         delta = _EPS_SQRT * max(t, 1e-6)
         evaluate(t + delta, y, p, stage, mode, fs, aux)
         for i in range(n):
@@ -91,18 +100,18 @@ def jacobian(t, y, f0, p, stage, mode, J, K, aux):
 
 
 @njit(cache=True)
-def _factor(J, fac, LU, K):
-    """LU factors (partial pivoting) of the 6 x 6 block of fac I - J into LU.
-    Returns False if singular."""
-    for i in range(N_DYN):
-        for j in range(N_DYN):
+def _factor(J, fac, LU, K, nd):
+    """LU factors (partial pivoting) of the leading nd x nd block of
+    fac I - J into LU. Returns False if singular."""
+    for i in range(nd):
+        for j in range(nd):
             LU[i, j] = -J[i, j]
         LU[i, i] += fac
     piv = K[_PIV]
-    for k in range(N_DYN):
+    for k in range(nd):
         m = k
         big = abs(LU[k, k])
-        for i in range(k + 1, N_DYN):
+        for i in range(k + 1, nd):
             if abs(LU[i, k]) > big:
                 big = abs(LU[i, k])
                 m = i
@@ -110,36 +119,36 @@ def _factor(J, fac, LU, K):
         if big == 0.0:
             return False
         if m != k:
-            for j in range(N_DYN):
+            for j in range(nd):
                 LU[k, j], LU[m, j] = LU[m, j], LU[k, j]
-        for i in range(k + 1, N_DYN):
+        for i in range(k + 1, nd):
             LU[i, k] /= LU[k, k]
-            for j in range(k + 1, N_DYN):
+            for j in range(k + 1, nd):
                 LU[i, j] -= LU[i, k] * LU[k, j]
     return True
 
 
 @njit(cache=True)
-def _solve(LU, J, fac, K, b, x):
-    """x = (fac I - J)^-1 b using the factors; the energy-audit rows follow
-    from the physical part because their columns of J are zero."""
+def _solve(LU, J, fac, K, b, x, nd):
+    """x = (fac I - J)^-1 b using the factors of the leading nd x nd block;
+    the other rows follow from it because their columns of J are zero."""
     piv = K[_PIV]
     for i in range(P.N_STATES):
         x[i] = b[i]
-    for k in range(N_DYN):
+    for k in range(nd):
         m = int(piv[k])
         if m != k:
             x[k], x[m] = x[m], x[k]
-    for i in range(1, N_DYN):
+    for i in range(1, nd):
         for j in range(i):
             x[i] -= LU[i, j] * x[j]
-    for i in range(N_DYN - 1, -1, -1):
-        for j in range(i + 1, N_DYN):
+    for i in range(nd - 1, -1, -1):
+        for j in range(i + 1, nd):
             x[i] -= LU[i, j] * x[j]
         x[i] /= LU[i, i]
-    for i in range(N_DYN, P.N_STATES):
+    for i in range(nd, P.N_STATES):
         acc = b[i]
-        for j in range(N_DYN):
+        for j in range(nd):
             acc += J[i, j] * x[j]
         x[i] = acc / fac
 
@@ -151,7 +160,8 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
     returns the scaled error norm (inf if the matrix is singular)."""
     n = P.N_STATES
     fac = 1.0 / (GAMMA * h)
-    if not _factor(J, fac, LU, K):
+    nd = dynamic_size(p)
+    if not _factor(J, fac, LU, K, nd):
         return np.inf
     ys, fs, rhs, dfdt = K[_YS], K[_FS], K[_RHS], K[_DFDT]
     k1, k2, k3, k4, k5, k6 = K[_K1], K[_K2], K[_K3], K[_K4], K[_K5], K[_K6]
@@ -159,35 +169,35 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
     # stage 1
     for i in range(n):
         rhs[i] = f0[i] + h * D1 * dfdt[i]
-    _solve(LU, J, fac, K, rhs, k1)
+    _solve(LU, J, fac, K, rhs, k1, nd)
     # stage 2
     for i in range(n):
         ys[i] = y[i] + A21 * k1[i]
     evaluate(t + C2 * h, ys, p, stage, mode, fs, aux)
     for i in range(n):
         rhs[i] = fs[i] + h * D2 * dfdt[i] + ih * C21 * k1[i]
-    _solve(LU, J, fac, K, rhs, k2)
+    _solve(LU, J, fac, K, rhs, k2, nd)
     # stage 3
     for i in range(n):
         ys[i] = y[i] + A31 * k1[i] + A32 * k2[i]
     evaluate(t + C3 * h, ys, p, stage, mode, fs, aux)
     for i in range(n):
         rhs[i] = fs[i] + h * D3 * dfdt[i] + ih * (C31 * k1[i] + C32 * k2[i])
-    _solve(LU, J, fac, K, rhs, k3)
+    _solve(LU, J, fac, K, rhs, k3, nd)
     # stage 4
     for i in range(n):
         ys[i] = y[i] + A41 * k1[i] + A42 * k2[i] + A43 * k3[i]
     evaluate(t + C4 * h, ys, p, stage, mode, fs, aux)
     for i in range(n):
         rhs[i] = fs[i] + h * D4 * dfdt[i] + ih * (C41 * k1[i] + C42 * k2[i] + C43 * k3[i])
-    _solve(LU, J, fac, K, rhs, k4)
+    _solve(LU, J, fac, K, rhs, k4, nd)
     # stage 5
     for i in range(n):
         ys[i] = y[i] + A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]
     evaluate(t + h, ys, p, stage, mode, fs, aux)
     for i in range(n):
         rhs[i] = fs[i] + ih * (C51 * k1[i] + C52 * k2[i] + C53 * k3[i] + C54 * k4[i])
-    _solve(LU, J, fac, K, rhs, k5)
+    _solve(LU, J, fac, K, rhs, k5, nd)
     # embedded solution, then stage 6 gives the solution and the error
     for i in range(n):
         ys[i] += k5[i]
@@ -195,7 +205,7 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
     for i in range(n):
         rhs[i] = fs[i] + ih * (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i]
                                + C65 * k5[i])
-    _solve(LU, J, fac, K, rhs, k6)
+    _solve(LU, J, fac, K, rhs, k6, nd)
     for i in range(n):
         y1[i] = ys[i] + k6[i]
         K[_CONT2, i] = D21 * k1[i] + D22 * k2[i] + D23 * k3[i] + D24 * k4[i] + D25 * k5[i]

@@ -9,9 +9,35 @@ The keys of :data:`SUMMARY_KEYS` are the public contract of
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from . import params as P
-from .dynamics import EV_DECELERATION, EV_RAIL_END, EV_STROKE_END
+from .brake import brake_phase
+from .dynamics import (
+    E_AERO_DRAG,
+    E_ATMOSPHERE,
+    E_CABLE_DAMPING,
+    E_CABLE_SPRING,
+    E_CYLINDER_GAS,
+    E_HOSE_GAS,
+    E_INLET_JET,
+    E_KINETIC,
+    E_POTENTIAL,
+    E_RAIL_FRICTION,
+    E_ROD_EXHAUST,
+    E_ROD_GAS,
+    E_SEAL_FRICTION,
+    E_TANK_GAS,
+    E_THRUST,
+    E_TRANSMISSION_KINETIC,
+    E_TRANSMISSION_LOSS,
+    E_WALL_HEAT,
+    EV_DECELERATION,
+    EV_RAIL_END,
+    EV_STROKE_END,
+    N_ENERGY,
+    energy_terms,
+)
 from .integrators import (
     ACC_E0,
     ACC_E_END,
@@ -24,8 +50,6 @@ from .integrators import (
     ACC_T_LIFT,
     ACC_T_SEP,
 )
-from .pneumatics import internal_energy
-from .transmission import piston_position
 
 SEPARATION_REASONS = {
     EV_STROKE_END: "stroke-end",
@@ -47,7 +71,17 @@ SUMMARY_KEYS = (
     "cylinder_pressure_final",  # Pa absolute
     "air_mass_used",            # kg
     "energy_audit_residual",    # (E(end) - E(0)) / E(0)
+    # model.md section 11 (NaN/None when the option is off or not given)
+    "launch_airspeed",          # m/s, launch velocity + headwind (11.6)
+    "stall_margin",             # launch airspeed / stall speed (11.6)
+    "payload_mean_acceleration_g",  # g, launch velocity / (separation - breakaway time)
+    "brake_stopping_distance",  # m (11.7)
+    "brake_peak_deceleration_g",  # g (11.7)
+    "brake_rail_margin",        # m, rail left after the shuttle stops; < 0: too short (11.7)
 )
+
+# a launch airspeed below this multiple of the stall speed gets a warning
+STALL_MARGIN_WARNING = 1.15
 
 # SI unit of every numeric summary quantity ("" = pure number)
 SUMMARY_UNITS = {
@@ -57,37 +91,66 @@ SUMMARY_UNITS = {
     "cylinder_pressure_final": "Pa", "air_mass_used": "kg", "energy_audit_residual": "",
     "peak_acceleration": "m/s^2", "peak_cylinder_pressure": "Pa",
     "tank_pressure_final_gauge": "Pa", "cylinder_pressure_final_gauge": "Pa",
-    "payload_kinetic_energy": "J",
+    "payload_kinetic_energy": "J", "launch_airspeed": "m/s", "stall_margin": "",
+    "payload_mean_acceleration_g": "", "brake_stopping_distance": "m",
+    "brake_peak_deceleration_g": "", "brake_rail_margin": "m", "brake_stopping_time": "s",
+    "brake_energy": "J",
 }
 
+# energy-audit lines (model.md sections 8 and 11) in the order of
+# dynamics.energy_terms; the kinetic line is split into payload and shuttle
+ENERGY_LINES = {
+    "tank_gas": E_TANK_GAS, "cylinder_gas": E_CYLINDER_GAS, "hose_gas": E_HOSE_GAS,
+    "rod_gas": E_ROD_GAS, "transmission_kinetic": E_TRANSMISSION_KINETIC,
+    "potential": E_POTENTIAL, "cable_spring": E_CABLE_SPRING,
+    "rail_friction": E_RAIL_FRICTION, "atmosphere": E_ATMOSPHERE,
+    "transmission_loss": E_TRANSMISSION_LOSS, "seal_friction": E_SEAL_FRICTION,
+    "cable_damping": E_CABLE_DAMPING, "wall_heat": E_WALL_HEAT, "aero_drag": E_AERO_DRAG,
+    "thrust_work": E_THRUST, "rod_exhaust": E_ROD_EXHAUST, "inlet_jet_work": E_INLET_JET,
+}
 ENERGY_FINAL_KEYS = (
+    "tank_gas", "cylinder_gas", "hose_gas", "rod_gas", "payload_kinetic", "shuttle_kinetic",
+    "transmission_kinetic", "potential", "cable_spring", "rail_friction", "atmosphere",
+    "transmission_loss", "seal_friction", "cable_damping", "wall_heat", "aero_drag",
+    "thrust_work", "rod_exhaust", "inlet_jet_work",
+)
+# the lines of the paper model, always reported; the others only when used
+PAPER_ENERGY_KEYS = (
     "tank_gas", "cylinder_gas", "payload_kinetic", "shuttle_kinetic", "potential",
     "rail_friction", "atmosphere", "transmission_loss", "inlet_jet_work",
 )
+INITIAL_ENERGY_KEYS = ("tank_gas", "cylinder_gas", "hose_gas", "rod_gas")
+
+
+@njit(cache=True)
+def _energy_rows(p, y):
+    """energy_terms for every row of the 2-D arrays p and y."""
+    out = np.empty((y.shape[0], N_ENERGY))
+    for j in range(y.shape[0]):
+        energy_terms(y[j], p[j], out[j])
+    return out
+
+
+def _lines(p, y):
+    p2 = np.atleast_2d(np.asarray(p, dtype=float))
+    y2 = np.atleast_2d(np.asarray(y, dtype=float))
+    if p2.shape[0] == 1 and y2.shape[0] > 1:
+        p2 = np.repeat(p2, y2.shape[0], axis=0)
+    e = _energy_rows(np.ascontiguousarray(p2), np.ascontiguousarray(y2))
+    return e if np.ndim(y) > 1 else e[0]
 
 
 def energy_stores(p, y0, y1):
-    """Initial and final energy stores of model.md section 8 [J], as two
-    dicts of arrays (or floats)."""
-    k, M, m_pay = p[..., P.K], p[..., P.MASS], p[..., P.M_PAYLOAD]
-    x1, v1 = y1[..., P.S_X], y1[..., P.S_V]
-    V_c1 = p[..., P.V_0] + p[..., P.A_P] * piston_position(x1, p[..., P.RATIO], p[..., P.COS_BETA])
-    initial = {
-        "tank_gas": internal_energy(y0[..., P.S_PT], p[..., P.V_T], k),
-        "cylinder_gas": internal_energy(y0[..., P.S_PC], p[..., P.V_0], k),
-    }
-    final = {
-        "tank_gas": internal_energy(y1[..., P.S_PT], p[..., P.V_T], k),
-        "cylinder_gas": internal_energy(y1[..., P.S_PC], V_c1, k),
-        "payload_kinetic": 0.5 * m_pay * v1**2,
-        "shuttle_kinetic": 0.5 * (M - m_pay) * v1**2,
-        "potential": M * p[..., P.G] * x1 * p[..., P.SIN_THETA],
-        "rail_friction": y1[..., P.S_WF],
-        "atmosphere": y1[..., P.S_WA],
-        "transmission_loss": y1[..., P.S_WL],
-        "inlet_jet_work": 0.0 - y1[..., P.S_WJ],  # a source: enters E with a minus sign
-    }
-    return initial, final
+    """Initial and final energy-audit lines of model.md sections 8 and 11 [J],
+    as two dicts of arrays (or floats); their sums are E(0) and E(end)."""
+    e0, e1 = _lines(p, y0), _lines(p, y1)
+    M, m_pay = p[..., P.MASS], p[..., P.M_PAYLOAD]
+    initial = {key: e0[..., ENERGY_LINES[key]] for key in INITIAL_ENERGY_KEYS}
+    final = {key: e1[..., i] for key, i in ENERGY_LINES.items()}
+    kinetic = e1[..., E_KINETIC]
+    final["payload_kinetic"] = kinetic * m_pay / M
+    final["shuttle_kinetic"] = kinetic * (M - m_pay) / M
+    return initial, {key: final[key] for key in ENERGY_FINAL_KEYS}
 
 
 def summary_columns(p, y0, y1, acc):
@@ -129,7 +192,22 @@ def summary_columns(p, y0, y1, acc):
         "cylinder_pressure_final_gauge": y1[..., P.S_PC] - p[..., P.P_ATM],
         "payload_kinetic_energy": final["payload_kinetic"],
     }
-    E_init = initial["tank_gas"] + initial["cylinder_gas"]
+    # aircraft (section 11.6): airspeed at separation and stall margin
+    v_sep = cols["launch_velocity"]
+    airspeed = np.where(p[..., P.AERO] != 0.0, v_sep + p[..., P.V_WIND], nan)
+    cols["launch_airspeed"] = airspeed
+    cols["stall_margin"] = airspeed / p[..., P.STALL_SPEED]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cols["payload_mean_acceleration_g"] = v_sep / (
+            (acc[..., ACC_T_SEP] - acc[..., ACC_T_BREAK]) * g)
+    # brake phase after separation (section 11.7)
+    brake = brake_phase(p, np.where(separated, v_sep, nan), y1[..., P.S_X])
+    cols["brake_stopping_distance"] = brake["stopping_distance"]
+    cols["brake_stopping_time"] = brake["stopping_time"]
+    cols["brake_peak_deceleration_g"] = brake["peak_deceleration"] / g
+    cols["brake_rail_margin"] = brake["rail_margin"]
+    cols["brake_energy"] = brake["brake_energy"]
+    E_init = sum(initial.values())
     for key in ENERGY_FINAL_KEYS:
         cols["energy_" + key] = final[key] / E_init
     return cols, initial, final

@@ -48,7 +48,7 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
-from .config import NO_VALUE, ConfigError, Launcher, launcher_from_dict
+from .config import NO_VALUE, ConfigError, Launcher, launcher_from_dict, quantity_unit
 from .outputs import progress_bar
 from .units import QuantityError, parse_quantity
 
@@ -102,27 +102,10 @@ def field_unit(path: str) -> str:
     ``field_unit("shuttle.kinetic_friction") == ""``. Raises ConfigError for a
     path that names no quantity.
     """
-    parts = path.split(".")
-    unit = None
-    if len(parts) in (2, 3) and parts[0] in Launcher.model_fields:
-        section = Launcher.model_fields[parts[0]].annotation
-        fields = getattr(section, "model_fields", {})
-        info = fields.get(parts[1])
-        indexed = len(parts) == 3
-        if info is not None and (not indexed or parts[2] in ("0", "1")):
-            extra = info.json_schema_extra
-            if isinstance(extra, Mapping):
-                unit = extra.get("unit")
-            # a point [x, y] is one field with unit "m"; its items need an index
-            if unit is not None and indexed != _is_point(info.annotation):
-                unit = None
+    unit = quantity_unit(path)
     if unit is None:
         raise ConfigError([(path, NO_VALUE, "not a quantity that can be varied")])
-    return "" if unit == "1" else str(unit)
-
-
-def _is_point(annotation: Any) -> bool:
-    return "tuple" in str(annotation)
+    return unit
 
 
 # --------------------------------------------------------------------------

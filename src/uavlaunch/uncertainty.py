@@ -46,7 +46,7 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
-from .config import NO_VALUE, ConfigError, Launcher
+from .config import NO_VALUE, ConfigError, Launcher, quantity_unit
 from .outputs import jsonable, progress_bar
 from .summary import SUMMARY_UNITS
 from .targets import Condition, parse_condition
@@ -324,18 +324,10 @@ def field_unit(path: str) -> str:
     """The SI unit of a config path's values (``""``: a pure number), read
     from the config models (``payload.mass`` -> ``kg``, ``shuttle.cg.0`` -> ``m``).
     Raises ConfigError for a path that names no quantity."""
-    parts = path.split(".")
-    unit = None
-    if len(parts) in (2, 3) and parts[0] in Launcher.model_fields:
-        section = Launcher.model_fields[parts[0]].annotation
-        info = getattr(section, "model_fields", {}).get(parts[1])
-        if info is not None and (len(parts) == 2 or parts[2] in ("0", "1")):
-            extra = info.json_schema_extra
-            if isinstance(extra, Mapping):
-                unit = extra.get("unit")
+    unit = quantity_unit(path)
     if unit is None:
         raise ConfigError([(path, NO_VALUE, "not a quantity that can be uncertain")])
-    return "" if unit == "1" else str(unit)
+    return unit
 
 
 def resolve_inputs(launcher: Launcher,

@@ -11,15 +11,47 @@ from .gas import iso6358_mass_flow, jet_speed_from, nozzle_flow
 
 
 @njit(cache=True)
-def opening_fraction(t, p):
-    """Fraction of the full flow area open at time t [-]: a linear ramp over
-    the opening time, instantaneous when it is 0."""
-    t_open = p[P.T_OPEN]
-    if t_open <= 0.0 or t >= t_open:
-        return 1.0
-    if t <= 0.0:
+def _ramp(s, law):
+    """Opening law on the normalised time s in [0, 1]: linear, or smooth
+    (smoothstep 3s^2 - 2s^3: zero slope at both ends, model.md section 11.2)."""
+    if s <= 0.0:
         return 0.0
-    return t / t_open
+    if s >= 1.0:
+        return 1.0
+    if law == 1.0:
+        return s * s * (3.0 - 2.0 * s)
+    return s
+
+
+@njit(cache=True)
+def opening_fraction(t, p):
+    """Fraction of the full flow area open at time t [-] (model.md sections 2
+    and 11.2): it starts to open after the delay, opens over the opening
+    time by the opening law (instantly when that is 0) and, once the closing
+    command time is passed (if it is > 0), closes by the same law over the
+    closing time."""
+    law = p[P.VALVE_LAW]
+    t_open = p[P.T_OPEN]
+    s = t - p[P.T_DELAY]
+    if t_open > 0.0:
+        frac = _ramp(s / t_open, law)
+    else:
+        frac = 1.0 if s >= 0.0 else 0.0
+    s = t - p[P.T_CLOSE]
+    if p[P.T_CLOSE] > 0.0 and s >= 0.0:  # T_CLOSE <= 0 or inf: never closes
+        t_close = p[P.T_CLOSING]
+        frac *= 1.0 - (_ramp(s / t_close, law) if t_close > 0.0 else 1.0)
+    return frac
+
+
+@njit(cache=True)
+def valve_moving(t, p):
+    """True while the opening fraction changes with time (opening or closing)."""
+    t0 = p[P.T_DELAY]
+    if t0 <= t < t0 + p[P.T_OPEN]:
+        return True
+    t1 = p[P.T_CLOSE]
+    return 0.0 < t1 <= t < t1 + p[P.T_CLOSING]
 
 
 @njit(cache=True)
