@@ -7,7 +7,6 @@ call it, so no equation exists twice.
 """
 
 
-import numpy as np
 from numba import njit
 
 from . import params as P
@@ -437,8 +436,8 @@ N_ENERGY = 18
 
 
 @njit(cache=True)
-def energy_terms(y, p, e):
-    """Fill e (length N_ENERGY) with the energy-audit lines at state y [J]."""
+def energy_lines(y, p):
+    """The energy-audit lines at state y [J], as a tuple in E_* order."""
     k = p[P.K]
     x = y[P.S_X]
     v = y[P.S_V]
@@ -446,42 +445,57 @@ def energy_terms(y, p, e):
     x_p = piston_travel(y, p)
     V_c = p[P.V_0] + p[P.A_P] * x_p
     M = p[P.MASS]
-    e[E_TANK_GAS] = internal_energy(y[P.S_PT], p[P.V_T], k)
-    e[E_CYLINDER_GAS] = internal_energy(y[P.S_PC], V_c - p[P.V_HOSE], k)
-    e[E_HOSE_GAS] = internal_energy(y[P.S_PC], p[P.V_HOSE], k)
-    e[E_ROD_GAS] = internal_energy(y[P.S_PR], rod_volume(x_p, p), k) if p[P.ROD_SIDE] else 0.0
-    e[E_KINETIC] = 0.5 * M * v * v
     m_p = p[P.M_PISTON]
+    rod_gas = internal_energy(y[P.S_PR], rod_volume(x_p, p), k) if p[P.ROD_SIDE] else 0.0
+    spring = 0.0
     if p[P.ELASTIC] != 0.0:
         v_p = y[P.S_VP]
-        e[E_TRANSMISSION_KINETIC] = 0.5 * (m_p + n * n * p[P.M_CABLE_EQ]) * v_p * v_p
+        kinetic_tr = 0.5 * (m_p + n * n * p[P.M_CABLE_EQ]) * v_p * v_p
         stretch = cable_stretch(y, p)
-        e[E_CABLE_SPRING] = 0.5 * p[P.K_CABLE] * stretch * stretch if stretch > 0.0 else 0.0
+        if stretch > 0.0:
+            spring = 0.5 * p[P.K_CABLE] * stretch * stretch
     else:
         v_c = v * cable_state(x, p)[0]  # cable speed
         m_pist = m_p if p[P.PISTON] != 0.0 else 0.0
-        e[E_TRANSMISSION_KINETIC] = 0.5 * (m_pist / (n * n) + p[P.M_CABLE_EQ]) * v_c * v_c
-        e[E_CABLE_SPRING] = 0.0
-    e[E_POTENTIAL] = M * p[P.G] * x * p[P.SIN_THETA]
-    e[E_RAIL_FRICTION] = y[P.S_WF]
-    e[E_ATMOSPHERE] = y[P.S_WA]
-    e[E_TRANSMISSION_LOSS] = y[P.S_WL]
-    e[E_SEAL_FRICTION] = y[P.S_WSEAL]
-    e[E_CABLE_DAMPING] = y[P.S_WDAMP]
-    e[E_WALL_HEAT] = -y[P.S_Q]
-    e[E_AERO_DRAG] = y[P.S_WDRAG]
-    e[E_THRUST] = -y[P.S_WTHRUST]
-    e[E_ROD_EXHAUST] = y[P.S_HEX]
-    e[E_INLET_JET] = -y[P.S_WJ]
+        kinetic_tr = 0.5 * (m_pist / (n * n) + p[P.M_CABLE_EQ]) * v_c * v_c
+    return (
+        internal_energy(y[P.S_PT], p[P.V_T], k),               # E_TANK_GAS
+        internal_energy(y[P.S_PC], V_c - p[P.V_HOSE], k),      # E_CYLINDER_GAS
+        internal_energy(y[P.S_PC], p[P.V_HOSE], k),            # E_HOSE_GAS
+        rod_gas,                                               # E_ROD_GAS
+        0.5 * M * v * v,                                       # E_KINETIC
+        kinetic_tr,                                            # E_TRANSMISSION_KINETIC
+        M * p[P.G] * x * p[P.SIN_THETA],                       # E_POTENTIAL
+        spring,                                                # E_CABLE_SPRING
+        y[P.S_WF],                                             # E_RAIL_FRICTION
+        y[P.S_WA],                                             # E_ATMOSPHERE
+        y[P.S_WL],                                             # E_TRANSMISSION_LOSS
+        y[P.S_WSEAL],                                          # E_SEAL_FRICTION
+        y[P.S_WDAMP],                                          # E_CABLE_DAMPING
+        -y[P.S_Q],                                             # E_WALL_HEAT
+        y[P.S_WDRAG],                                          # E_AERO_DRAG
+        -y[P.S_WTHRUST],                                       # E_THRUST
+        y[P.S_HEX],                                            # E_ROD_EXHAUST
+        -y[P.S_WJ],                                            # E_INLET_JET
+    )
+
+
+@njit(cache=True)
+def energy_terms(y, p, e):
+    """Fill e (length N_ENERGY) with the energy-audit lines at state y [J]."""
+    lines = energy_lines(y, p)
+    for i in range(N_ENERGY):
+        e[i] = lines[i]
 
 
 @njit(cache=True)
 def total_energy(y, p):
     """E of model.md sections 8 and 11: the sum of the energy-audit lines of
-    :func:`energy_terms` [J]. It is constant along every exact solution."""
-    e = np.empty(N_ENERGY)
-    energy_terms(y, p, e)
-    return e.sum()
+    :func:`energy_lines` [J]. It is constant along every exact solution."""
+    total = 0.0
+    for value in energy_lines(y, p):
+        total += value
+    return total
 
 
 @njit(cache=True)

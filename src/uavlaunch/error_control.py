@@ -11,15 +11,36 @@ from . import params as P
 @njit(cache=True)
 def nominal_size(p, i):
     """Nominal magnitude of state i, so one dimensionless atol fits all states."""
-    if i == P.S_MT or i == P.S_MC or i == P.S_MR:
+    if i >= P.N_PAPER_STATES:  # the options' states (model.md section 11)
+        if i == P.S_MR:
+            return p[P.SCALE_M]
+        if i == P.S_PR:
+            return p[P.SCALE_P]
+        if i == P.S_XP:
+            return p[P.SCALE_X]
+        if i == P.S_VP:
+            return p[P.SCALE_V]
+        return p[P.SCALE_E]
+    if i == P.S_MT or i == P.S_MC:
         return p[P.SCALE_M]
-    if i == P.S_PT or i == P.S_PC or i == P.S_PR:
+    if i == P.S_PT or i == P.S_PC:
         return p[P.SCALE_P]
-    if i == P.S_X or i == P.S_XP:
+    if i == P.S_X:
         return p[P.SCALE_X]
-    if i == P.S_V or i == P.S_VP:
+    if i == P.S_V:
         return p[P.SCALE_V]
     return p[P.SCALE_E]
+
+
+@njit(cache=True)
+def state_count(p):
+    """Length of the state vector the integrators step: the paper model's
+    N_PAPER_STATES, or all N_STATES when an option with states of its own
+    is on (model.md section 11); the others then stay zero."""
+    if (p[P.ROD_SIDE] != 0.0 or p[P.ELASTIC] != 0.0 or p[P.PISTON] != 0.0 or p[P.HEAT] != 0.0
+            or p[P.AERO] != 0.0):
+        return P.N_STATES
+    return P.N_PAPER_STATES
 
 
 @njit(cache=True)
@@ -42,11 +63,19 @@ def states_in_use(p):
 
 
 @njit(cache=True)
-def error_norm(err, y0, y1, p, rtol, atol):
+def error_norm(err, y0, y1, p, rtol, atol, n):
     """RMS of the local error scaled per state (atol x nominal size + rtol x
-    |y|) over the states in use (the unused ones have zero error)."""
+    |y|) over the states in use (the unused ones have zero error); n is
+    state_count(p), which the caller has at hand."""
     total = 0.0
-    for i in range(P.N_STATES):
+    # the paper's states in a loop of fixed length (unrolled by the
+    # compiler: this is the hot path), then those of the options if used
+    for i in range(P.N_PAPER_STATES):
+        sc = atol * nominal_size(p, i) + rtol * max(abs(y0[i]), abs(y1[i]))
+        total += (err[i] / sc) ** 2
+    if n == P.N_PAPER_STATES:
+        return math.sqrt(total / P.N_PAPER_STATES)
+    for i in range(P.N_PAPER_STATES, P.N_STATES):
         sc = atol * nominal_size(p, i) + rtol * max(abs(y0[i]), abs(y1[i]))
         total += (err[i] / sc) ** 2
     return math.sqrt(total / states_in_use(p))
@@ -56,7 +85,7 @@ def error_norm(err, y0, y1, p, rtol, atol):
 def state_ok(y, p):
     """Finite, with positive gas masses and pressures (the rod side's too
     when it is modelled)."""
-    for i in range(P.N_STATES):
+    for i in range(state_count(p)):
         if not math.isfinite(y[i]):
             return False
     if p[P.ROD_SIDE] != 0.0 and (y[P.S_MR] <= 0.0 or y[P.S_PR] <= 0.0):

@@ -108,15 +108,20 @@ def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux,
 def _illinois_point(s_lo, g_lo, s_hi, g_hi):
     """Next trial of the Illinois method: the secant through the bracket
     ends, or its middle if that falls outside."""
+    if g_hi == g_lo:  # a flat bracket (an event firing from exactly 0)
+        return 0.5 * (s_lo + s_hi)
     s = (s_lo * g_hi - s_hi * g_lo) / (g_hi - g_lo)
     return s if s_lo < s < s_hi else 0.5 * (s_lo + s_hi)
 
 
 @njit(cache=True)
-def _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side):
+def _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side, strict):
     """Shrink the bracket [s_lo (g > 0), s_hi (g <= 0)] with the trial (s, gs);
-    halve the kept end's value when the same end moves twice (Illinois)."""
-    if gs <= 0.0:
+    halve the kept end's value when the same end moves twice (Illinois).
+    ``strict``: the event fires from exactly 0 (breakaway of a shuttle held
+    by no friction at no pull), so only g < 0 counts as fired and a trial
+    on the g = 0 plateau before the first pull moves the lower end."""
+    if gs < 0.0 or (gs == 0.0 and not strict):
         if side == -1:
             g_lo *= 0.5
         return s_lo, g_lo, s, gs, -1
@@ -131,6 +136,7 @@ def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g)
     step size in (0, h] (Illinois method; only f evaluations, no steps)."""
     s_lo, s_hi = 0.0, 1.0
     side = 0
+    strict = g_lo == 0.0
     for _ in range(60):
         if s_hi - s_lo <= 1e-13:
             break
@@ -138,7 +144,8 @@ def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g)
         dense_output(y, y1, K, s, ys)
         evaluate(t + s * h, ys, p, stage, mode, fs, aux)
         event_functions(t + s * h, ys, p, stage, aux, g)
-        s_lo, g_lo, s_hi, g_hi, side = _illinois_update(s, g[ev], s_lo, g_lo, s_hi, g_hi, side)
+        s_lo, g_lo, s_hi, g_hi, side = _illinois_update(s, g[ev], s_lo, g_lo, s_hi, g_hi, side,
+                                                        strict)
     return s_hi * h
 
 
@@ -152,8 +159,8 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
     bracket is at round-off, returning its end where the event has
     happened). Returns (s, number of trial steps)."""
     n = P.N_STATES
-    ys = np.empty(n)
-    fs = np.empty(n)
+    ys = np.zeros(n)  # zeros: states past state_count(p) are never stepped
+    fs = np.zeros(n)
     g = np.empty(N_EVENTS)
     # located to 1e-10 of the event's natural size, tighter for tight
     # tolerances (a convergence study must not see the location error)
@@ -162,6 +169,7 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
     s_lo, s_hi = 0.0, h
     trials = 0
     side = 0
+    strict = g_lo == 0.0
     s = s_guess if 0.0 < s_guess < h else -1.0
     for _ in range(100):
         if s_hi - s_lo <= tol_s:
@@ -171,9 +179,10 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
         gs = _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux, g,
                           rtol, atol)
         trials += 1
-        if abs(gs) <= tol_g:
+        if abs(gs) <= tol_g and not (strict and gs >= 0.0):
             return s, trials
-        s_lo, g_lo, s_hi, g_hi, side = _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side)
+        s_lo, g_lo, s_hi, g_hi, side = _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side,
+                                                        strict)
         s = -1.0
     return s_hi, trials
 
@@ -271,13 +280,14 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
         status = ST_NO_REST_MODE
         mode = 0
 
-    K = np.empty((N_WORK, n))
+    # zeros: the steps touch only the first state_count(p) entries (model.md 11)
+    K = np.zeros((N_WORK, n))
     J = np.zeros((n, n))
     LU = np.empty((n, n))
     aux = np.empty(P.N_AUX)
-    f0 = np.empty(n)
-    y1 = np.empty(n)
-    f1 = np.empty(n)
+    f0 = np.zeros(n)
+    y1 = np.zeros(n)
+    f1 = np.zeros(n)
     g0 = np.empty(N_EVENTS)
     g1 = np.empty(N_EVENTS)
     ev_found = np.empty(N_EVENTS, dtype=np.int64)

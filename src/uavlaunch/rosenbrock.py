@@ -23,7 +23,7 @@ from numba import njit
 
 from . import params as P
 from .dynamics import evaluate
-from .error_control import error_norm, nominal_size
+from .error_control import error_norm, nominal_size, state_count
 from .valve import valve_moving
 
 GAMMA = 0.25
@@ -62,32 +62,59 @@ _DFDT = 9   # df/dt (valve opening ramp)
 _CONT2 = 10  # dense output coefficients
 _CONT3 = 11
 _PIV = 12   # pivot indices (stored as floats)
-N_WORK = 13
+_Z = 13     # compact solution of the linear solve
+N_WORK = 14
 
 
 @njit(cache=True)
 def dynamic_size(p):
-    """Number of leading states that feed back into f (at least the paper's 6)."""
+    """Number of states that feed back into f: the paper's six, + 2 for the
+    rod side, + 2 for the elastic cable's piston (params.N_DYN_USED)."""
     return max(6, int(p[P.N_DYN_USED]))
 
 
 @njit(cache=True)
+def dynamic_state(p, j):
+    """State index of the j-th state that feeds back into f: m_t, P_t, m_c,
+    P_c, x, v, then the rod side's m_r, P_r and the piston's x_p, v_p when
+    those options are on."""
+    if j < 6:
+        return j
+    if p[P.ROD_SIDE] != 0.0:
+        return P.S_MR + j - 6 if j < 8 else P.S_XP + j - 8
+    return P.S_XP + j - 6
+
+
+@njit(cache=True)
+def is_dynamic(p, i):
+    """True if state i feeds back into f (see dynamic_state)."""
+    if i < 6:
+        return True
+    if i == P.S_MR or i == P.S_PR:
+        return p[P.ROD_SIDE] != 0.0
+    if i == P.S_XP or i == P.S_VP:
+        return p[P.ELASTIC] != 0.0
+    return False
+
+
+@njit(cache=True)
 def jacobian(t, y, f0, p, stage, mode, J, K, aux):
-    """Forward-difference Jacobian J[:, :N_DYN_USED] = df/dy and, while the
-    valve is opening or closing, K[_DFDT] = df/dt (zero otherwise)."""
-    n = P.N_STATES
-    nd = dynamic_size(p)
+    """Forward-difference Jacobian J[:, s] = df/dy_s for every state s that
+    feeds back into f (the other columns stay zero) and, while the valve is
+    opening or closing, K[_DFDT] = df/dt (zero otherwise)."""
+    n = state_count(p)
     ys = K[_YS]
     fs = K[_FS]
     for i in range(n):
         ys[i] = y[i]
-    for j in range(nd):
-        delta = _EPS_SQRT * max(abs(y[j]), nominal_size(p, j))
-        ys[j] = y[j] + delta
+    for j in range(dynamic_size(p)):
+        s = dynamic_state(p, j)
+        delta = _EPS_SQRT * max(abs(y[s]), nominal_size(p, s))
+        ys[s] = y[s] + delta
         evaluate(t, ys, p, stage, mode, fs, aux)
         for i in range(n):
-            J[i, j] = (fs[i] - f0[i]) / delta
-        ys[j] = y[j]
+            J[i, s] = (fs[i] - f0[i]) / delta
+        ys[s] = y[s]
     dfdt = K[_DFDT]
     if valve_moving(t, p):
         delta = _EPS_SQRT * max(t, 1e-6)
@@ -100,12 +127,14 @@ def jacobian(t, y, f0, p, stage, mode, J, K, aux):
 
 
 @njit(cache=True)
-def _factor(J, fac, LU, K, nd):
-    """LU factors (partial pivoting) of the leading nd x nd block of
-    fac I - J into LU. Returns False if singular."""
+def _factor(J, fac, LU, K, p, nd):
+    """LU factors (partial pivoting) of fac I - J restricted to the nd states
+    that feed back into f (compact numbering, see dynamic_state) into LU.
+    Returns False if singular."""
     for i in range(nd):
+        si = i if nd == 6 else dynamic_state(p, i)
         for j in range(nd):
-            LU[i, j] = -J[i, j]
+            LU[i, j] = -J[si, j if nd == 6 else dynamic_state(p, j)]
         LU[i, i] += fac
     piv = K[_PIV]
     for k in range(nd):
@@ -129,28 +158,50 @@ def _factor(J, fac, LU, K, nd):
 
 
 @njit(cache=True)
-def _solve(LU, J, fac, K, b, x, nd):
-    """x = (fac I - J)^-1 b using the factors of the leading nd x nd block;
-    the other rows follow from it because their columns of J are zero."""
-    piv = K[_PIV]
-    for i in range(P.N_STATES):
-        x[i] = b[i]
+def _substitute(LU, piv, z, nd):
+    """z = (LU)^-1 z in place (the pivots of _factor)."""
     for k in range(nd):
         m = int(piv[k])
         if m != k:
-            x[k], x[m] = x[m], x[k]
+            z[k], z[m] = z[m], z[k]
     for i in range(1, nd):
         for j in range(i):
-            x[i] -= LU[i, j] * x[j]
+            z[i] -= LU[i, j] * z[j]
     for i in range(nd - 1, -1, -1):
         for j in range(i + 1, nd):
-            x[i] -= LU[i, j] * x[j]
-        x[i] /= LU[i, i]
-    for i in range(nd, P.N_STATES):
-        acc = b[i]
-        for j in range(nd):
-            acc += J[i, j] * x[j]
-        x[i] = acc / fac
+            z[i] -= LU[i, j] * z[j]
+        z[i] /= LU[i, i]
+
+
+@njit(cache=True)
+def _solve(LU, J, fac, K, b, x, p, n, nd):
+    """x = (fac I - J)^-1 b over the first n states, using the factors of the
+    dynamic block; the other rows follow from it because their columns of J
+    are zero."""
+    if nd == 6:
+        # the dynamic states are the leading six (fixed-length loops: the
+        # compiler unrolls them, this is the hot path)
+        for i in range(6):
+            x[i] = b[i]
+        _substitute(LU, K[_PIV], x, 6)
+        for i in range(6, n):
+            acc = b[i]
+            for j in range(6):
+                acc += J[i, j] * x[j]
+            x[i] = acc / fac
+        return
+    z = K[_Z]
+    for i in range(nd):
+        z[i] = b[dynamic_state(p, i)]
+    _substitute(LU, K[_PIV], z, nd)
+    for i in range(n):
+        if not is_dynamic(p, i):
+            acc = b[i]
+            for j in range(nd):
+                acc += J[i, dynamic_state(p, j)] * z[j]
+            x[i] = acc / fac
+    for i in range(nd):
+        x[dynamic_state(p, i)] = z[i]
 
 
 @njit(cache=True)
@@ -158,10 +209,10 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
     """One Rodas4 step of size h from (t, y) with f0 = f(t, y) and J, df/dt
     from :func:`jacobian` at (t, y). Writes y1 and the dense-output rows;
     returns the scaled error norm (inf if the matrix is singular)."""
-    n = P.N_STATES
+    n = state_count(p)
     fac = 1.0 / (GAMMA * h)
     nd = dynamic_size(p)
-    if not _factor(J, fac, LU, K, nd):
+    if not _factor(J, fac, LU, K, p, nd):
         return np.inf
     ys, fs, rhs, dfdt = K[_YS], K[_FS], K[_RHS], K[_DFDT]
     k1, k2, k3, k4, k5, k6 = K[_K1], K[_K2], K[_K3], K[_K4], K[_K5], K[_K6]
@@ -169,35 +220,35 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
     # stage 1
     for i in range(n):
         rhs[i] = f0[i] + h * D1 * dfdt[i]
-    _solve(LU, J, fac, K, rhs, k1, nd)
+    _solve(LU, J, fac, K, rhs, k1, p, n, nd)
     # stage 2
     for i in range(n):
         ys[i] = y[i] + A21 * k1[i]
     evaluate(t + C2 * h, ys, p, stage, mode, fs, aux)
     for i in range(n):
         rhs[i] = fs[i] + h * D2 * dfdt[i] + ih * C21 * k1[i]
-    _solve(LU, J, fac, K, rhs, k2, nd)
+    _solve(LU, J, fac, K, rhs, k2, p, n, nd)
     # stage 3
     for i in range(n):
         ys[i] = y[i] + A31 * k1[i] + A32 * k2[i]
     evaluate(t + C3 * h, ys, p, stage, mode, fs, aux)
     for i in range(n):
         rhs[i] = fs[i] + h * D3 * dfdt[i] + ih * (C31 * k1[i] + C32 * k2[i])
-    _solve(LU, J, fac, K, rhs, k3, nd)
+    _solve(LU, J, fac, K, rhs, k3, p, n, nd)
     # stage 4
     for i in range(n):
         ys[i] = y[i] + A41 * k1[i] + A42 * k2[i] + A43 * k3[i]
     evaluate(t + C4 * h, ys, p, stage, mode, fs, aux)
     for i in range(n):
         rhs[i] = fs[i] + h * D4 * dfdt[i] + ih * (C41 * k1[i] + C42 * k2[i] + C43 * k3[i])
-    _solve(LU, J, fac, K, rhs, k4, nd)
+    _solve(LU, J, fac, K, rhs, k4, p, n, nd)
     # stage 5
     for i in range(n):
         ys[i] = y[i] + A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]
     evaluate(t + h, ys, p, stage, mode, fs, aux)
     for i in range(n):
         rhs[i] = fs[i] + ih * (C51 * k1[i] + C52 * k2[i] + C53 * k3[i] + C54 * k4[i])
-    _solve(LU, J, fac, K, rhs, k5, nd)
+    _solve(LU, J, fac, K, rhs, k5, p, n, nd)
     # embedded solution, then stage 6 gives the solution and the error
     for i in range(n):
         ys[i] += k5[i]
@@ -205,17 +256,17 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
     for i in range(n):
         rhs[i] = fs[i] + ih * (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i]
                                + C65 * k5[i])
-    _solve(LU, J, fac, K, rhs, k6, nd)
+    _solve(LU, J, fac, K, rhs, k6, p, n, nd)
     for i in range(n):
         y1[i] = ys[i] + k6[i]
         K[_CONT2, i] = D21 * k1[i] + D22 * k2[i] + D23 * k3[i] + D24 * k4[i] + D25 * k5[i]
         K[_CONT3, i] = D31 * k1[i] + D32 * k2[i] + D33 * k3[i] + D34 * k4[i] + D35 * k5[i]
-    return error_norm(k6, y, y1, p, rtol, atol)
+    return error_norm(k6, y, y1, p, rtol, atol, n)
 
 
 @njit(cache=True)
 def dense_output(y0, y1, K, s, out):
     """State at the fraction s in [0, 1] of the last step (order 3):
     (1 - s) y0 + s (y1 + (1 - s) (d2 + s d3))."""
-    for i in range(P.N_STATES):
+    for i in range(out.shape[0]):
         out[i] = (1.0 - s) * y0[i] + s * (y1[i] + (1.0 - s) * (K[_CONT2, i] + s * K[_CONT3, i]))

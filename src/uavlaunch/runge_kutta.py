@@ -4,9 +4,8 @@ paper's method) and Dormand-Prince 5(4) with an embedded error estimate."""
 import numpy as np
 from numba import njit
 
-from . import params as P
 from .dynamics import evaluate
-from .error_control import error_norm
+from .error_control import error_norm, state_count
 
 # Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett & Wanner,
 # Solving ODEs I, table 5.2)
@@ -31,7 +30,7 @@ _E = np.array(
 @njit(cache=True)
 def rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux):
     """Classical RK4 step of size h from (t, y), f0 = f(t, y); writes y1."""
-    n = P.N_STATES
+    n = state_count(p)
     ytmp = K[7]
     for i in range(n):
         ytmp[i] = y[i] + 0.5 * h * f0[i]
@@ -50,7 +49,7 @@ def rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux):
 def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol):
     """Dormand-Prince 5(4) step; writes the 5th-order y1 and returns the
     scaled error norm. K is a work array of at least (9, N_STATES)."""
-    n = P.N_STATES
+    n = state_count(p)
     ytmp = K[7]
     for i in range(n):
         K[0, i] = f0[i]
@@ -68,4 +67,4 @@ def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol):
         for j in range(7):
             acc += _E[j] * K[j, i]
         err[i] = h * acc
-    return error_norm(err, y, y1, p, rtol, atol)
+    return error_norm(err, y, y1, p, rtol, atol, n)
