@@ -24,7 +24,8 @@ from uavlaunch.integrators import (
     _locate,
     integrate,
 )
-from uavlaunch.rosenbrock import N_WORK, _factor, _solve, jacobian, rodas4_step
+from uavlaunch.error_control import state_count
+from uavlaunch.rosenbrock import N_WORK, _factor, _solve, dynamic_size, jacobian, rodas4_step
 
 RTOL = ATOL = 1e-8
 H0 = 1e-6
@@ -89,10 +90,11 @@ def _loop_linear_algebra(n, t, y, h, p, stage, mode):
     x = np.empty(P.N_STATES)
     fac = 1.0 / (0.25 * h)
     acc = 0.0
+    nd, ns = dynamic_size(p), state_count(p)
     for _ in range(n):
-        _factor(J, fac, LU, K)
+        _factor(J, fac, LU, K, p, nd)
         for _k in range(6):
-            _solve(LU, J, fac, K, f0, x)
+            _solve(LU, J, fac, K, f0, x, p, ns, nd)
         acc += x[0]
     return acc
 

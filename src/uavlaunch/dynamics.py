@@ -173,11 +173,14 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     T_c = gas_temperature(P_c, V_c, y[P.S_MC], R)
     mdot, choked, v_jet, frac = valve_flow(t, p, P_t, T_t, P_c, T_c)
     T_u = T_t if mdot >= 0.0 else T_c
-    cp = k * R / (k - 1.0)
-    Q_t = wall_heat_flow(p[P.HEAT], p[P.H_TANK], p[P.A_TANK], T_t, p[P.T_WALL], P_t, R, cp,
-                         p[P.G])
-    Q_c = wall_heat_flow(p[P.HEAT], p[P.H_CYL], p[P.A_CYL0] + p[P.PERIM_CYL] * x_p, T_c,
-                         p[P.T_WALL], P_c, R, cp, p[P.G])
+    Q_t = 0.0
+    Q_c = 0.0
+    if p[P.HEAT] != 0.0:
+        cp = k * R / (k - 1.0)
+        Q_t = wall_heat_flow(p[P.HEAT], p[P.H_TANK], p[P.A_TANK], T_t, p[P.T_WALL], P_t, R, cp,
+                             p[P.G])
+        Q_c = wall_heat_flow(p[P.HEAT], p[P.H_CYL], p[P.A_CYL0] + p[P.PERIM_CYL] * x_p, T_c,
+                             p[P.T_WALL], P_c, R, cp, p[P.G])
 
     # rod-side chamber with its exhaust orifice (section 11.4)
     P_r = P_atm
@@ -185,6 +188,7 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     h_ex = 0.0
     A_atm = A_p  # piston area the atmosphere pushes on
     if rod_side:
+        cp = k * R / (k - 1.0)
         A_r = A_p - p[P.A_ROD]
         P_r = y[P.S_PR]
         V_r = rod_volume(x_p, p)
@@ -273,10 +277,12 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     T = T0 - m_t * a
 
     dy[P.S_MT] = -mdot
-    dy[P.S_PT] = tank_pressure_rate(mdot, T_u, V_t, k, R) + (k - 1.0) * Q_t / V_t
+    dy[P.S_PT] = tank_pressure_rate(mdot, T_u, V_t, k, R)
     dy[P.S_MC] = mdot
-    dy[P.S_PC] = cylinder_pressure_rate(mdot, T_u, P_c, V_c, A_p, v_p, k, R) + (
-        (k - 1.0) * Q_c / V_c)
+    dy[P.S_PC] = cylinder_pressure_rate(mdot, T_u, P_c, V_c, A_p, v_p, k, R)
+    if p[P.HEAT] != 0.0:  # wall heat, dU = V dP / (k - 1) at fixed volume (11.3)
+        dy[P.S_PT] += (k - 1.0) * Q_t / V_t
+        dy[P.S_PC] += (k - 1.0) * Q_c / V_c
     dy[P.S_X] = dx
     dy[P.S_V] = a
     if elastic:
@@ -318,7 +324,9 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     aux[P.AX_F1] = F1
     aux[P.AX_F2] = F2
     aux[P.AX_ASTATIC] = a_s
-    aux[P.AX_AFREE] = fx / p[P.M_PAYLOAD] - p[P.G] * p[P.SIN_THETA]
+    aux[P.AX_AFREE] = -p[P.G] * p[P.SIN_THETA]  # the free payload (section 6)
+    if fx != 0.0:
+        aux[P.AX_AFREE] += fx / p[P.M_PAYLOAD]  # with thrust and drag (11.6)
     aux[P.AX_FJET] = F_jet
     aux[P.AX_AREA] = frac
     aux[P.AX_FSEAL] = F_seal

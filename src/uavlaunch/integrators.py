@@ -45,7 +45,7 @@ from .dynamics import (
     rod_volume,
     total_energy,
 )
-from .error_control import state_ok
+from .error_control import state_count, state_ok
 from .rosenbrock import N_WORK, dense_output, jacobian, rodas4_step
 from .runge_kutta import dopri5_step, rk4_step
 from .valve import valve_moving
@@ -137,11 +137,12 @@ def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g)
     s_lo, s_hi = 0.0, 1.0
     side = 0
     strict = g_lo == 0.0
+    n = state_count(p)
     for _ in range(60):
         if s_hi - s_lo <= 1e-13:
             break
         s = _illinois_point(s_lo, g_lo, s_hi, g_hi)
-        dense_output(y, y1, K, s, ys)
+        dense_output(y, y1, K, s, ys, n)
         evaluate(t + s * h, ys, p, stage, mode, fs, aux)
         event_functions(t + s * h, ys, p, stage, aux, g)
         s_lo, g_lo, s_hi, g_hi, side = _illinois_update(s, g[ev], s_lo, g_lo, s_hi, g_hi, side,

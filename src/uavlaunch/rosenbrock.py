@@ -126,17 +126,11 @@ def jacobian(t, y, f0, p, stage, mode, J, K, aux):
             dfdt[i] = 0.0
 
 
-@njit(cache=True)
-def _factor(J, fac, LU, K, p, nd):
-    """LU factors (partial pivoting) of fac I - J restricted to the nd states
-    that feed back into f (compact numbering, see dynamic_state) into LU.
-    Returns False if singular."""
-    for i in range(nd):
-        si = i if nd == 6 else dynamic_state(p, i)
-        for j in range(nd):
-            LU[i, j] = -J[si, j if nd == 6 else dynamic_state(p, j)]
-        LU[i, i] += fac
-    piv = K[_PIV]
+@njit(cache=True, inline="always")
+def _lu(LU, piv, nd):
+    """LU factors of LU[:nd, :nd] in place, partial pivoting (pivot indices
+    in piv, stored as floats). Returns False if singular. Inlined, so the
+    paper model's call with nd = 6 gets fixed-length loops."""
     for k in range(nd):
         m = k
         big = abs(LU[k, k])
@@ -158,8 +152,28 @@ def _factor(J, fac, LU, K, p, nd):
 
 
 @njit(cache=True)
+def _factor(J, fac, LU, K, p, nd):
+    """LU factors of fac I - J restricted to the nd states that feed back
+    into f (compact numbering, see dynamic_state) into LU. Returns False if
+    singular."""
+    if nd == 6:
+        # the paper model: the dynamic states are the leading six
+        for i in range(6):
+            for j in range(6):
+                LU[i, j] = -J[i, j]
+            LU[i, i] += fac
+        return _lu(LU, K[_PIV], 6)
+    for i in range(nd):
+        si = dynamic_state(p, i)
+        for j in range(nd):
+            LU[i, j] = -J[si, dynamic_state(p, j)]
+        LU[i, i] += fac
+    return _lu(LU, K[_PIV], nd)
+
+
+@njit(cache=True, inline="always")
 def _substitute(LU, piv, z, nd):
-    """z = (LU)^-1 z in place (the pivots of _factor)."""
+    """z = (LU)^-1 z in place (the pivots of _factor); inlined, like _lu."""
     for k in range(nd):
         m = int(piv[k])
         if m != k:
@@ -265,8 +279,8 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
 
 
 @njit(cache=True)
-def dense_output(y0, y1, K, s, out):
+def dense_output(y0, y1, K, s, out, n):
     """State at the fraction s in [0, 1] of the last step (order 3):
-    (1 - s) y0 + s (y1 + (1 - s) (d2 + s d3))."""
-    for i in range(out.shape[0]):
+    (1 - s) y0 + s (y1 + (1 - s) (d2 + s d3)), for the first n states."""
+    for i in range(n):
         out[i] = (1.0 - s) * y0[i] + s * (y1[i] + (1.0 - s) * (K[_CONT2, i] + s * K[_CONT3, i]))
