@@ -2,8 +2,7 @@
 JSON / CSV outputs, the overlay plot and the exit codes.
 
 The generic mechanics are tested with ``model.inlet_momentum`` (a paper
-option that always works); the tests of the ``[model.<name>]`` option tables
-are skipped while ``uavlaunch.config.OPTION_TABLES`` does not exist.
+option that always works) and then with the ``[model.<name>]`` option tables.
 """
 
 import json
@@ -27,12 +26,6 @@ PL40 = Path(__file__).parents[1] / "examples" / "pl40_class.toml"
 PRESSURE = "tank.pressure_gauge=8bar"  # a --set, to check it reaches every run
 
 runner = CliRunner()
-
-needs_option_tables = pytest.mark.skipif(
-    not hasattr(config, "OPTION_TABLES"),
-    reason="the [model.<name>] option tables are not in uavlaunch.config yet",
-)
-
 
 def invoke(*args):
     return runner.invoke(app, ["compare", *map(str, args)])
@@ -246,7 +239,6 @@ def test_toggle_flips_relative_to_the_baseline():
 # the option tables (model.md section 11)
 
 
-@needs_option_tables
 def test_option_tables_are_toggleable():
     names = toggleable_paths()
     assert option_tables() == [f"model.{n}" for n in config.OPTION_TABLES]
@@ -264,7 +256,6 @@ def test_option_tables_are_toggleable():
     assert len(variants) == 1 + len(config.OPTION_TABLES)
 
 
-@needs_option_tables
 def test_all_options_command():
     res = invoke(PL40, "--all-options", "--toggle", "model.hose+model.heat_transfer",
                  "--format", "json")

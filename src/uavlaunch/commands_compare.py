@@ -31,15 +31,11 @@ from typing import Annotated, Any, get_args
 
 import typer
 
-__all__ = ["SPEC_OPTION_TABLES", "Variant", "compare_command", "option_tables", "register",
+from .config import OPTION_TABLES, _model_in
+
+__all__ = ["Variant", "compare_command", "option_tables", "register",
            "run_variants", "toggleable_paths", "variants_from_toggles"]
 
-SPEC_OPTION_TABLES = (
-    "hose", "valve_timing", "heat_transfer", "piston", "rod_side", "transmission_inertia",
-    "cable_elasticity", "cable_geometry", "aero", "brake",
-)
-"""The ``[model.<name>]`` option tables of the options spec, used by
-``--all-options`` when :data:`uavlaunch.config.OPTION_TABLES` does not exist."""
 
 OUT_SUFFIXES = (".csv", ".json")
 
@@ -84,19 +80,6 @@ class ToggleError(ValueError):
 # which settings can be toggled
 
 
-def _model_class(annotation: Any):
-    """The pydantic model inside a field annotation (``Hose``, ``Hose | None``), or None."""
-    from pydantic import BaseModel
-
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    for arg in get_args(annotation):
-        found = _model_class(arg)
-        if found is not None:
-            return found
-    return None
-
-
 def _is_bool(annotation: Any) -> bool:
     return annotation is bool or (bool in get_args(annotation)
                                   and all(a in (bool, type(None)) for a in get_args(annotation)))
@@ -119,7 +102,7 @@ def _field_at(path: str):
         if model is None or key not in model.model_fields:
             return None, path
         annotation = model.model_fields[key].annotation
-        model = None if _is_sequence(annotation) else _model_class(annotation)
+        model = None if _is_sequence(annotation) else _model_in(annotation)
     if model is not None:
         enabled = model.model_fields.get("enabled")
         if enabled is not None and _is_bool(enabled.annotation):
@@ -143,7 +126,7 @@ def toggleable_paths() -> list[str]:
             path = f"{prefix}{key}"
             if _is_sequence(info.annotation):
                 continue
-            sub = _model_class(info.annotation)
+            sub = _model_in(info.annotation)
             if sub is None:
                 if _is_bool(info.annotation) and key != "enabled":
                     found.append(path)
@@ -159,17 +142,9 @@ def toggleable_paths() -> list[str]:
 
 
 def option_tables() -> list[str]:
-    """The option tables ``--all-options`` toggles, as ``model.<name>``:
-    :data:`uavlaunch.config.OPTION_TABLES` if it exists, else
-    :data:`SPEC_OPTION_TABLES`."""
-    from . import config
-
-    names = getattr(config, "OPTION_TABLES", None)
-    if names is None:
-        names = SPEC_OPTION_TABLES
-    elif isinstance(names, dict):
-        names = list(names)
-    return [n if str(n).startswith("model.") else f"model.{n}" for n in map(str, names)]
+    """The option tables ``--all-options`` toggles, as ``model.<name>``
+    (:data:`uavlaunch.config.OPTION_TABLES`)."""
+    return [f"model.{name}" for name in OPTION_TABLES]
 
 
 def _resolve(path: str) -> tuple[str, str]:

@@ -46,48 +46,52 @@ EV_MODE_RESELECT = N_EVENTS
 
 
 @njit(cache=True)
+def _geometry(p, T0, m_t, cb, sb, fx, fy, mz):
+    """The arguments of contact.solve_contact_ext / select_mode_ext after
+    (mode, mu): this launcher's shuttle with the given pull inputs."""
+    return (p[P.FRICTION_MODEL] == 1.0, p[P.MASS], p[P.X_CG], p[P.Y_CG], p[P.X_B],
+            p[P.R_WHEEL], T0, m_t, cb, sb, p[P.X_F], p[P.Y_F], p[P.G], p[P.COS_THETA],
+            p[P.SIN_THETA], fx, fy, mz)
+
+
+@njit(cache=True)
+def _pull_only(p, T):
+    """Pull T [N] at the cable angle of x = 0, no inertia or aerodynamic terms."""
+    return _geometry(p, T, 0.0, p[P.COS_BETA], p[P.SIN_BETA], 0.0, 0.0, 0.0)
+
+
+@njit(cache=True)
+def _pull_from(p, aux):
+    """The pull, inertia, cable direction and aerodynamic inputs that
+    :func:`evaluate` left in aux."""
+    return _geometry(p, aux[P.AX_T0], aux[P.AX_MT], aux[P.AX_CB], aux[P.AX_SB], aux[P.AX_FX],
+                     aux[P.AX_FY], aux[P.AX_MZ])
+
+
+@njit(cache=True)
 def shuttle_contact(p, mode, mu, T):
-    """solve_contact for this launcher's geometry at cable tension T [N],
-    cable angle at x = 0, no inertia or aerodynamic terms."""
-    return solve_contact_ext(
-        mode, mu, p[P.FRICTION_MODEL] == 1.0, p[P.MASS], p[P.X_CG], p[P.Y_CG], p[P.X_B],
-        p[P.R_WHEEL], T, 0.0, p[P.COS_BETA], p[P.SIN_BETA], p[P.X_F], p[P.Y_F], p[P.G],
-        p[P.COS_THETA], p[P.SIN_THETA], 0.0, 0.0, 0.0,
-    )
+    """solve_contact for this launcher's geometry at cable tension T [N]
+    (cable angle at x = 0, no inertia or aerodynamic terms)."""
+    return solve_contact_ext(mode, mu, *_pull_only(p, T))
 
 
 @njit(cache=True)
 def shuttle_mode(p, current, mu, T):
     """select_mode for this launcher's geometry at cable tension T [N]
     (cable angle at x = 0, no inertia or aerodynamic terms)."""
-    return select_mode_ext(
-        current, mu, p[P.FRICTION_MODEL] == 1.0, p[P.MASS], p[P.X_CG], p[P.Y_CG], p[P.X_B],
-        p[P.R_WHEEL], T, 0.0, p[P.COS_BETA], p[P.SIN_BETA], p[P.X_F], p[P.Y_F], p[P.G],
-        p[P.COS_THETA], p[P.SIN_THETA], 0.0, 0.0, 0.0,
-    )
+    return select_mode_ext(current, mu, *_pull_only(p, T))
 
 
 @njit(cache=True)
 def contact_at(p, mode, mu, aux):
-    """solve_contact_ext with the pull, inertia, cable direction and
-    aerodynamic inputs that :func:`evaluate` left in aux."""
-    return solve_contact_ext(
-        mode, mu, p[P.FRICTION_MODEL] == 1.0, p[P.MASS], p[P.X_CG], p[P.Y_CG], p[P.X_B],
-        p[P.R_WHEEL], aux[P.AX_T0], aux[P.AX_MT], aux[P.AX_CB], aux[P.AX_SB], p[P.X_F],
-        p[P.Y_F], p[P.G], p[P.COS_THETA], p[P.SIN_THETA], aux[P.AX_FX], aux[P.AX_FY],
-        aux[P.AX_MZ],
-    )
+    """solve_contact_ext with the inputs :func:`evaluate` left in aux."""
+    return solve_contact_ext(mode, mu, *_pull_from(p, aux))
 
 
 @njit(cache=True)
 def mode_at(p, current, mu, aux):
     """select_mode_ext with the inputs :func:`evaluate` left in aux."""
-    return select_mode_ext(
-        current, mu, p[P.FRICTION_MODEL] == 1.0, p[P.MASS], p[P.X_CG], p[P.Y_CG], p[P.X_B],
-        p[P.R_WHEEL], aux[P.AX_T0], aux[P.AX_MT], aux[P.AX_CB], aux[P.AX_SB], p[P.X_F],
-        p[P.Y_F], p[P.G], p[P.COS_THETA], p[P.SIN_THETA], aux[P.AX_FX], aux[P.AX_FY],
-        aux[P.AX_MZ],
-    )
+    return select_mode_ext(current, mu, *_pull_from(p, aux))
 
 
 @njit(cache=True)
