@@ -18,13 +18,13 @@ from numba import njit
 
 from uavlaunch import params as P
 from uavlaunch.dynamics import N_EVENTS, evaluate, event_functions
+from uavlaunch.error_control import state_count
 from uavlaunch.integrators import (
     METHOD_RODAS4,
     _dense_guess,
     _locate,
     integrate,
 )
-from uavlaunch.error_control import state_count
 from uavlaunch.rosenbrock import N_WORK, _factor, _solve, dynamic_size, jacobian, rodas4_step
 
 RTOL = ATOL = 1e-8

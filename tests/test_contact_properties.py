@@ -110,6 +110,9 @@ def test_gravity_only_friction_is_independent_of_pull(d):
     n1, n2 = station_side(0, 0), station_side(0, 1)
     by = d["T"] * math.sin(d["beta"]) + d["M"] * G * math.cos(d["theta"])
     assert math.isclose(n1 * N1 + n2 * N2, by, rel_tol=1e-10, abs_tol=1e-9)
+    # and the whole body balances: forces and moments about the CG, with the
+    # friction at the lower rail's height (mode 0), to round-off
+    assert max(balance_residual(d, 0, *out)) < 1e-12
 
 
 def test_mode_is_kept_while_valid():

@@ -100,10 +100,10 @@ def test_pl40_option_values_as_written():
     assert (timing.law, timing.opening_time, timing.delay) == ("smooth", 0.030, 0.010)
     assert (timing.close_at, timing.closing_time) == (0.12, 0.020)
     aero = opt.aero
-    assert (aero.drag_coefficient, aero.lift_coefficient, aero.reference_area) == (0.05, 0.4, 0.8)
+    assert (aero.drag_coefficient, aero.lift_coefficient, aero.reference_area) == (0.05, 0.2, 0.8)
     assert (aero.headwind, aero.thrust, aero.thrust_slope) == (3.0, 40.0, -0.5)
     assert aero.stall_speed == 18.0 and aero.air_density is None
-    assert opt.hose.diameter == pytest.approx(0.025) and opt.hose.roughness == pytest.approx(1e-5)
+    assert opt.hose.diameter == pytest.approx(0.050) and opt.hose.roughness == pytest.approx(1e-5)
     assert opt.cable_elasticity.stiffness == 5e5
     assert opt.brake.coefficient == 20.0
 
@@ -279,7 +279,7 @@ def test_disabled_options_pack_neutral_values():
                   P.F_COULOMB, P.F_STATIC, P.C_SEAL, P.ROD_SIDE, P.A_ROD, P.S_EXHAUST,
                   P.M_CABLE_EQ, P.ELASTIC, P.CABLE_GEOM, P.AERO, P.CDA, P.CLA, P.V_WIND,
                   P.THRUST0, P.THRUST1, P.BRAKE, P.F_BRAKE, P.K_BRAKE, P.C_BRAKE, P.C_HYD,
-                  P.V_HOSE):
+                  P.V_HOSE, P.X_CUSHION, P.S_CUSHION):
         assert p[index] == 0.0, index
     assert p[P.T_CLOSE] == math.inf
     assert p[P.N_DYN_USED] == 6
@@ -303,16 +303,18 @@ def test_enabled_options_pack_as_the_spec_says():
     assert p[P.A_TANK] == pytest.approx(2 * math.pi * D**2 / 4 + math.pi * D * 2 * D)
     assert (p[P.HEAT], p[P.H_TANK], p[P.H_CYL]) == (2.0, 20.0, 50.0)
     piston_area = math.pi * 0.08**2 / 4
-    assert p[P.A_CYL0] == pytest.approx(2 * piston_area + math.pi * 0.025 * 2.0)  # + hose wall
+    assert p[P.A_CYL0] == pytest.approx(2 * piston_area + math.pi * 0.050 * 2.0)  # + hose wall
     assert p[P.PERIM_CYL] == pytest.approx(math.pi * 0.08)
     assert p[P.T_WALL] == env.temperature
     # 11.4
     assert (p[P.PISTON], p[P.F_COULOMB], p[P.F_STATIC]) == (1.0, 80.0, 80.0)
-    assert (p[P.V_STRIBECK], p[P.C_SEAL], p[P.V_REG]) == (0.02, 20.0, 1e-3)
+    assert (p[P.V_STRIBECK], p[P.C_SEAL], p[P.V_REG]) == (0.02, 2.0, 1e-3)
     assert p[P.ROD_SIDE] == 1.0
     assert p[P.A_ROD] == pytest.approx(math.pi * 0.025**2 / 4)
     assert p[P.V_R0] == pytest.approx(5e-5)
-    assert p[P.S_EXHAUST] == pytest.approx(0.8 * math.pi * 0.006**2 / 4)
+    assert p[P.S_EXHAUST] == pytest.approx(0.8 * math.pi * 0.025**2 / 4)
+    assert p[P.X_CUSHION] == pytest.approx(2.0 - 0.05)  # the last 50 mm of the 2 m stroke
+    assert p[P.S_CUSHION] == pytest.approx(0.8 * math.pi * 0.004**2 / 4)
     # 11.5: solid-disc pulley, J / r^2 = m / 2
     assert p[P.M_CABLE_EQ] == pytest.approx(1.0 / 2 + 0.3)
     assert (p[P.ELASTIC], p[P.K_CABLE], p[P.C_CABLE]) == (1.0, 5e5, 200.0)
@@ -325,7 +327,7 @@ def test_enabled_options_pack_as_the_spec_says():
     # 11.6: rho from the ambient state
     rho = env.pressure / (env.gas_constant * env.temperature)
     assert p[P.CDA] == pytest.approx(0.5 * rho * 0.05 * 0.8)
-    assert p[P.CLA] == pytest.approx(0.5 * rho * 0.4 * 0.8)
+    assert p[P.CLA] == pytest.approx(0.5 * rho * 0.2 * 0.8)
     assert (p[P.AERO], p[P.V_WIND], p[P.THRUST0], p[P.THRUST1]) == (1.0, 3.0, 40.0, -0.5)
     assert (p[P.X_AERO], p[P.Y_AERO]) == pytest.approx((0.20, 0.25))
     # 11.7
@@ -386,7 +388,10 @@ HUGE_VALVE = ['valve.effective_area="1 m^2"']
 
 
 def hose_on(path=PL40, *sets):
-    return load_config(path, ["model.hose.enabled=true", *sets])
+    """The launcher with its hose on; PL40's with a 25 mm hose (the numbers
+    below are for it)."""
+    narrow = ['model.hose.diameter="25 mm"'] if path == PL40 else []
+    return load_config(path, ["model.hose.enabled=true", *narrow, *sets])
 
 
 def test_hose_with_an_enormous_valve_is_the_line_alone():

@@ -846,3 +846,133 @@ def test_frictionless_level_breakaway_not_before_the_valve_opens(level):
     r = launch(p)
     assert r.status == ST_SEPARATED
     assert p[P.T_DELAY] <= r.t_break < p[P.T_DELAY] + 1e-6
+
+
+# === edge cases: what a launch must not do ===================================
+# (through the config tables, as a user would switch them on)
+
+def _sim(pl40, **changes):
+    from uavlaunch import simulate
+
+    return simulate(pl40.replace_many(changes))
+
+
+def test_a_rigid_cable_that_would_push_stops_the_run_with_the_reason(pl40):
+    """With back pressure (a small rod-side exhaust, no cushion) and drag the
+    pull falls to zero before the payload separates; a rigid cable cannot
+    push, so the run must fail saying so, not return a launch."""
+    from uavlaunch.simulation import SimulationError
+
+    with pytest.raises(SimulationError, match="cable goes slack"):
+        _sim(pl40, **{"model.rod_side.enabled": True, "model.rod_side.exhaust_diameter": 0.006,
+                      "model.rod_side.cushion_length": 0.0, "model.aero.enabled": True,
+                      "model.aero.thrust": 0.0, "model.aero.drag_coefficient": 0.15})
+
+
+def test_the_elastic_cable_never_pushes(base):
+    """Stretched but unloading fast (k stretch + c d(stretch)/dt < 0): the
+    damper would push, so the tension is zero, the slack event function is
+    the (negative) unclipped pull, and the damper line takes what the spring
+    gives back: (T - k stretch) d(stretch)/dt = -k stretch d(stretch)/dt > 0."""
+    from uavlaunch.dynamics import EV_SLACK, N_EVENTS, event_functions
+
+    p = base.copy()
+    piston(p, mass=2.0)
+    cable_elasticity(p, stiffness=5e5, damping=200.0)
+    y = integrate(p, METHOD_RODAS4, 1e-8, 1e-8, 1e-6, 1e-3, 10, True, False)[1][-1].copy()
+    y[P.S_X], y[P.S_V] = 0.5, 20.0
+    y[P.S_XP], y[P.S_VP] = 0.5 + 1e-3, 5.0  # stretch 1 mm, d(stretch)/dt = -15 m/s
+    dy = np.empty(P.N_STATES)
+    aux = np.empty(P.N_AUX)
+    evaluate(0.05, y, p, P.STAGE_SLIDING, 0, dy, aux)
+    stretch, rate = 1e-3, 5.0 - 20.0
+    assert aux[P.AX_STRETCH] == pytest.approx(stretch, rel=1e-9)
+    assert aux[P.AX_TCABLE] == 0.0
+    assert aux[P.AX_PULL_RAW] == pytest.approx(5e5 * stretch + 200.0 * rate, rel=1e-9)
+    assert dy[P.S_WDAMP] == pytest.approx(-5e5 * stretch * rate, rel=1e-9)
+    g = np.empty(N_EVENTS)
+    event_functions(0.05, y, p, P.STAGE_SLIDING, aux, g)
+    assert g[EV_SLACK] == aux[P.AX_PULL_RAW] < 0.0
+
+
+def test_seal_friction_is_continuous_at_breakaway(pl40):
+    """At the breakaway instant the sliding seal force is the breakaway force
+    it held at rest (Stribeck curve at v = 0): the cable pull does not jump."""
+    r = _sim(pl40, **{"model.piston.enabled": True, "model.piston.seal_coulomb": 600.0,
+                      "model.piston.seal_breakaway": 1000.0})
+    ts = r.timeseries
+    brk = next(e for e in r.events if e.name == "breakaway")
+    at = ts[ts["time"] == brk.time]
+    held, sliding = at[at["stage"] == "held"], at[at["stage"] == "sliding"]
+    assert len(held) == 1 and len(sliding) == 1
+    assert float(held["seal_friction"].iloc[0]) == 1000.0  # held up to its breakaway force
+    assert float(sliding["seal_friction"].iloc[0]) == pytest.approx(1000.0, rel=1e-12)
+    # the pull differs only by the piston's inertia, m_p a (eta = n = 1, beta = 0):
+    # the shuttle's acceleration jumps at breakaway (mu_s -> mu_k), the seal does not
+    a = float(sliding["shuttle_acceleration"].iloc[0])
+    pull_held = float(held["cable_tension"].iloc[0])
+    pull_sliding = float(sliding["cable_tension"].iloc[0])
+    assert pull_held - pull_sliding == pytest.approx(2.0 * a, rel=1e-6)
+
+
+def test_the_cushion_closes_the_port_and_brakes_the_piston(pl40):
+    """Past the cushion's start the rod side exhausts through the cushion
+    orifice only: an event marks it at x_p = stroke - cushion length, and the
+    rod-side pressure then rises well above what the open port allowed."""
+    r = _sim(pl40, **{"model.rod_side.enabled": True})
+    ts = r.timeseries
+    cushion = next(e for e in r.events if e.name == "cushion")
+    x_cushion = pl40.cylinder.stroke - pl40.model.rod_side.cushion_length
+    at = ts[ts["time"] == cushion.time]
+    assert float(at["piston_position"].iloc[0]) == pytest.approx(x_cushion, rel=1e-9)
+    before = ts[ts["time"] < cushion.time]["rod_side_pressure_gauge"].max()
+    after = ts[ts["time"] > cushion.time]["rod_side_pressure_gauge"].max()
+    assert after > 3.0 * before
+    assert r.summary.separation_reason == "deceleration"
+
+
+def test_aero_forces_in_reverse_flow_and_thrust_floor(base):
+    """Tailwind faster than the shuttle: the drag pushes forward, no lift;
+    the thrust never goes negative."""
+    from uavlaunch.dynamics import aero_forces
+
+    p = base.copy()
+    aero(p, headwind=-10.0, thrust=5.0, thrust_slope=-1.0)
+    fx, lift, drag, thrust, V = aero_forces(4.0, p)
+    assert V == -6.0 and lift == 0.0 and drag == pytest.approx(-p[P.CDA] * 36.0)
+    assert thrust == pytest.approx(11.0)  # 5 - (-6)
+    fx, lift, drag, thrust, V = aero_forces(30.0, p)
+    assert thrust == 0.0 and lift == pytest.approx(p[P.CLA] * 400.0)
+
+
+def test_warnings_for_a_near_sonic_hose_and_lift_above_the_weight(pl40):
+    r = _sim(pl40, **{"model.hose.enabled": True, "model.hose.diameter": 0.025})
+    assert any("Mach" in w for w in r.summary.warnings)
+    r = _sim(pl40, **{"model.aero.enabled": True, "model.aero.lift_coefficient": 0.6})
+    assert any("lift" in w for w in r.summary.warnings)
+    r = _sim(pl40, **{"model.aero.enabled": True, "model.hose.enabled": True})
+    assert r.summary.warnings == ()  # the example's own values: neither
+
+
+def test_the_piston_stop_is_an_event_of_the_elastic_cable(base):
+    """While the piston moves back (v_p < 0) its position is an event
+    function, so the stop on the cylinder head is located; the inelastic
+    stop keeps its kinetic energy as the audit's piston_stop line."""
+    from uavlaunch.dynamics import E_PISTON_STOP, EV_PISTON_HEAD, N_EVENTS, event_functions
+
+    p = base.copy()
+    piston(p, mass=2.0)
+    cable_elasticity(p)
+    y = np.zeros(P.N_STATES)
+    y[:] = integrate(p, METHOD_RODAS4, 1e-8, 1e-8, 1e-6, 1e-3, 10, True, False)[1][-1]
+    y[P.S_XP], y[P.S_VP], y[P.S_WSTOP] = 0.01, -2.0, 3.0
+    aux = aux_at(p, y, stage=P.STAGE_HELD)
+    g = np.empty(N_EVENTS)
+    event_functions(0.0, y, p, P.STAGE_HELD, aux, g)
+    assert g[EV_PISTON_HEAD] == 0.01
+    y[P.S_VP] = 2.0
+    event_functions(0.0, y, p, P.STAGE_HELD, aux_at(p, y, stage=P.STAGE_HELD), g)
+    assert g[EV_PISTON_HEAD] == 1.0  # moving away: inactive
+    e = np.empty(N_ENERGY)
+    energy_terms(y, p, e)
+    assert e[E_PISTON_STOP] == 3.0

@@ -50,6 +50,7 @@ STATUS_NAMES = (
     "energy-audit",       # 12: the energy audit did not close
     "no-breakaway",       # 13: the pull never overcame static friction and slope
     "stalled",            # 14: the shuttle came to rest on the rail before separation
+    "cable-slack",        # 15: a rigid cable's tension fell to zero (model.md 11.5)
 )
 ST_GEOMETRY = 10
 ST_AUDIT = 12

@@ -537,7 +537,7 @@ class Hose(_Option):
 
     enabled: bool = _enabled_field("the hose's flow losses and volume", "11.1")
     length: quantity("m", "hose length (model.md section 11.1)", gt=0) = 2.0
-    diameter: quantity("m", "hose inner diameter (model.md section 11.1)", gt=0) = 0.025
+    diameter: quantity("m", "hose inner diameter (model.md section 11.1)", gt=0) = 0.05
     roughness: quantity(
         "m", "absolute roughness of the hose's inner wall (model.md section 11.1)", ge=0
     ) = 1e-5
@@ -571,7 +571,7 @@ class ValveTiming(_Option):
     ) = 0.010
     close_at: quantity(
         "s", "time at which the valve starts to close (unset: never; model.md section 11.2)",
-        ge=0, optional=True,
+        gt=0, optional=True,
     ) = None
     closing_time: quantity(
         "s", "closing duration (0: instantaneous; model.md section 11.2)", ge=0
@@ -633,7 +633,7 @@ class PistonSeals(_Option):
     ) = 0.02
     seal_viscous: quantity(
         "N*s/m", "seal viscous friction coefficient (model.md section 11.4)", ge=0
-    ) = 20.0
+    ) = 2.0
 
     def _problems_when_enabled(self):
         if self.seal_breakaway is not None and self.seal_breakaway < self.seal_coulomb:
@@ -645,22 +645,32 @@ class PistonSeals(_Option):
 
 
 class RodSide(_Option):
-    """Rod-side chamber of the cylinder, exhausting through an orifice
-    (model.md section 11.4); disabled, the rod side is vented."""
+    """Rod-side chamber of the cylinder, exhausting through its port
+    (model.md section 11.4); disabled, the rod side is vented. Over the
+    last ``cushion_length`` of the stroke a cushion spear closes the port and
+    the air leaves only through the cushion orifice: the end-of-stroke
+    cushion (0: none)."""
 
     enabled: bool = _enabled_field("the rod-side chamber and its exhaust orifice", "11.4")
     rod_diameter: quantity(
         "m", "piston rod diameter, < cylinder.bore (model.md section 11.4)", ge=0
     ) = 0.025
     exhaust_diameter: quantity(
-        "m", "rod-side exhaust orifice diameter (model.md section 11.4)", gt=0
-    ) = 0.006
+        "m", "rod-side exhaust port diameter (model.md section 11.4)", gt=0
+    ) = 0.025
     exhaust_discharge_coefficient: quantity(
         "", "discharge coefficient Cd of the exhaust orifice (model.md section 11.4)", gt=0, le=1
     ) = 0.8
     dead_volume: quantity(
-        "m^3", "rod-side volume at zero stroke (model.md section 11.4)", gt=0
+        "m^3", "rod-side volume at the end of stroke (model.md section 11.4)", gt=0
     ) = 5e-5
+    cushion_length: quantity(
+        "m", "length of the end-of-stroke cushion, < cylinder.stroke (0: no cushion; "
+        "model.md section 11.4)", ge=0,
+    ) = 0.05
+    cushion_diameter: quantity(
+        "m", "cushion orifice diameter (Cd as the exhaust's; model.md section 11.4)", gt=0
+    ) = 0.004
 
 
 class TransmissionInertia(_Option):
@@ -732,7 +742,7 @@ class Aero(_Option):
     lift_coefficient: quantity(
         "", "lift coefficient C_L on the reference area, at the launch attitude "
         "(model.md section 11.6)",
-    ) = 0.4
+    ) = 0.2
     reference_area: quantity(
         "m^2", "aerodynamic reference (wing) area (model.md section 11.6)", gt=0
     ) = 0.8
@@ -774,7 +784,7 @@ class Brake(_Option):
     force: quantity(
         "N", "constant brake force; the preload of the other kinds (model.md section 11.7)",
         ge=0,
-    ) = 2000.0
+    ) = 6000.0
     stiffness: quantity(
         "N/m", "brake spring stiffness (kind spring-damper; model.md section 11.7)", ge=0
     ) = 2e4
@@ -943,6 +953,13 @@ class Launcher(_Section):
                 opt.rod_side.rod_diameter,
                 f"must be < cylinder.bore ({format_si(bore, 'm')}) (got "
                 f"{format_si(opt.rod_side.rod_diameter, 'm')})",
+            ))
+        if opt.rod_side.enabled and opt.rod_side.cushion_length >= self.cylinder.stroke:
+            problems.append((
+                ("model", "rod_side", "cushion_length"),
+                opt.rod_side.cushion_length,
+                f"must be < cylinder.stroke ({format_si(self.cylinder.stroke, 'm')}) (got "
+                f"{format_si(opt.rod_side.cushion_length, 'm')})",
             ))
         if opt.cable_elasticity.enabled and opt.piston.mass <= 0:
             problems.append((

@@ -90,7 +90,7 @@ def solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb
         F = mu * M * g * ct
         a = (bx - F) / ax_
         # station A sits at x = 0, so the moment balance gives N_B directly
-        N2 = (bm - am_ * a - r * F) / (x_B * n2)
+        N2 = (bm - am_ * a + r * F) / (x_B * n2)
         N1 = (by - ay_ * a - n2 * N2) / n1
         total = N1 + N2
         if total > 0.0:

@@ -14,7 +14,7 @@ from .contact import select_mode_ext, solve_contact_ext
 from .gas import R_LAMINAR, critical_ratio, nozzle_flow
 from .heat import wall_heat_flow
 from .pneumatics import cylinder_pressure_rate, gas_temperature, internal_energy, tank_pressure_rate
-from .seals import seal_force
+from .seals import seal_force, seal_force_magnitude
 from .transmission import cable_geometry, travel_at_payout
 from .valve import valve_flow
 
@@ -37,10 +37,14 @@ N_FLOW_BOUNDARIES = 4
 EV_VALVE_START = EV_FLOW_REGIME + 2 * N_FLOW_BOUNDARIES
 EV_VALVE_CLOSE = EV_VALVE_START + 1
 EV_VALVE_SHUT = EV_VALVE_START + 2
-# elastic cable (section 11.5): goes slack, becomes taut again
+# cable (section 11.5): goes slack (with a rigid cable: an error, it cannot
+# push), becomes taut again, the elastic cable's piston comes back to the head
 EV_SLACK = EV_VALVE_START + 3
 EV_TAUT = EV_VALVE_START + 4
-N_EVENTS = EV_TAUT + 1
+EV_PISTON_HEAD = EV_VALVE_START + 5
+# the rod side's cushion closes the main exhaust port (section 11.4)
+EV_CUSHION = EV_VALVE_START + 6
+N_EVENTS = EV_CUSHION + 1
 # not an event function: a mode chosen anew after an unlocated contact change
 EV_MODE_RESELECT = N_EVENTS
 
@@ -119,6 +123,36 @@ def cable_stretch(y, p):
 
 
 @njit(cache=True)
+def piston_body_mass(p):
+    """Mass of the piston as its own body (elastic cable, section 11.5):
+    piston + rod, with the pulley and cable inertia lumped on it as
+    n^2 m_c / eta so that the stiff limit is the rigid cable's."""
+    n = p[P.RATIO]
+    return p[P.M_PISTON] + n * n * p[P.M_CABLE_EQ] / p[P.ETA]
+
+
+@njit(cache=True)
+def exhaust_area(x_p, p):
+    """Effective area of the rod side's exhaust [m^2] (section 11.4): the
+    main port, or only the cushion orifice once the piston is past the
+    cushion's start (X_CUSHION > 0; 0: no cushion)."""
+    if p[P.X_CUSHION] > 0.0 and x_p >= p[P.X_CUSHION]:
+        return p[P.S_CUSHION]
+    return p[P.S_EXHAUST]
+
+
+@njit(cache=True)
+def cable_pull(stretch, d_stretch, p):
+    """Spring-damper force of the elastic cable before clipping at zero [N]:
+    k stretch + c d(stretch)/dt while stretched, k stretch (<= 0) when slack
+    (section 11.5). The tension is max(0, this): it falls to zero (the cable
+    goes slack) when the damper would push."""
+    if stretch > 0.0:
+        return p[P.K_CABLE] * stretch + p[P.C_CABLE] * d_stretch
+    return p[P.K_CABLE] * stretch
+
+
+@njit(cache=True)
 def rod_volume(x_p, p):
     """Rod-side chamber volume V_r = V_r0 + (A_p - A_rod)(stroke - x_p) [m^3]."""
     return p[P.V_R0] + (p[P.A_P] - p[P.A_ROD]) * (p[P.STROKE] - x_p)
@@ -127,14 +161,16 @@ def rod_volume(x_p, p):
 @njit(cache=True)
 def aero_forces(v, p):
     """(thrust - drag, lift, drag, thrust, airspeed) on the payload [N, m/s]
-    (section 11.6): airspeed V = v + headwind, D = 1/2 rho C_D A V|V|,
-    L = 1/2 rho C_L A V^2, thrust T_e = T_0 + (dT/dV) V."""
+    (section 11.6): airspeed V = v + headwind (along the rail), drag
+    D = 1/2 rho C_D A V|V| (it pushes forward in a tailwind), lift
+    L = 1/2 rho C_L A V^2 in forward flow (none while the air comes from
+    behind), thrust T_e = max(0, T_0 + (dT/dV) V)."""
     if p[P.AERO] == 0.0:
         return 0.0, 0.0, 0.0, 0.0, v
     V = v + p[P.V_WIND]
     D = p[P.CDA] * V * abs(V)
-    L = p[P.CLA] * V * V
-    Th = p[P.THRUST0] + p[P.THRUST1] * V
+    L = p[P.CLA] * V * V if V > 0.0 else 0.0
+    Th = max(0.0, p[P.THRUST0] + p[P.THRUST1] * V)
     return Th - D, L, D, Th, V
 
 
@@ -197,12 +233,13 @@ def evaluate(t, y, p, stage, mode, dy, aux):
         P_r = y[P.S_PR]
         V_r = rod_volume(x_p, p)
         T_r = gas_temperature(P_r, V_r, y[P.S_MR], R)
+        S_ex = exhaust_area(x_p, p)
         if P_r >= P_atm:
-            mdot_ex = nozzle_flow(p[P.S_EXHAUST], P_r, T_r, P_atm, 1.0 / k, p[P.B_CRIT],
+            mdot_ex = nozzle_flow(S_ex, P_r, T_r, P_atm, 1.0 / k, p[P.B_CRIT],
                                   p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL])[0]
             h_ex = cp * T_r
         else:
-            mdot_ex = -nozzle_flow(p[P.S_EXHAUST], P_atm, p[P.T_ATM], P_r, 1.0 / k,
+            mdot_ex = -nozzle_flow(S_ex, P_atm, p[P.T_ATM], P_r, 1.0 / k,
                                    p[P.B_CRIT], p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL])[0]
             h_ex = cp * p[P.T_ATM]
         A_atm = p[P.A_ROD]
@@ -230,26 +267,29 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     m_p = p[P.M_PISTON]
     stretch = 0.0
     d_stretch = 0.0
+    T_raw = 0.0
     a_p = 0.0
     F_seal = 0.0
     if elastic:
         # spring-damper cable between the piston (own body) and the shuttle
+        # (a cable cannot push: the damper's share is clipped at zero tension)
         stretch = n * x_p - s
         d_stretch = n * v_p - cb * v
-        T0 = p[P.K_CABLE] * stretch + p[P.C_CABLE] * d_stretch if stretch > 0.0 else 0.0
+        T_raw = cable_pull(stretch, d_stretch, p)
+        T0 = max(0.0, T_raw)
         m_t = 0.0
         if piston_on:
             F_seal = seal_force(v_p, p[P.F_COULOMB], p[P.F_STATIC], p[P.V_STRIBECK], p[P.C_SEAL],
                                 p[P.V_REG])
-        a_p = (F_p - F_seal - n * T0 / eta) / (m_p + n * n * p[P.M_CABLE_EQ])
+        a_p = (F_p - F_seal - n * T0 / eta) / piston_body_mass(p)
         if x_p <= 0.0 and v_p <= 0.0 and a_p < 0.0:
             a_p = 0.0  # resting on the cylinder head
     else:
         m_e = p[P.M_CABLE_EQ] + (eta * m_p / (n * n) if piston_on else 0.0)
         if piston_on:
-            if sliding:
-                F_seal = seal_force(v_p, p[P.F_COULOMB], p[P.F_STATIC], p[P.V_STRIBECK],
-                                    p[P.C_SEAL], 0.0)
+            if sliding:  # the piston moves forward (v_p >= 0): the full Stribeck force
+                F_seal = seal_force_magnitude(v_p, p[P.F_COULOMB], p[P.F_STATIC],
+                                              p[P.V_STRIBECK], p[P.C_SEAL])
             else:
                 F_seal = min(max(F_p, 0.0), p[P.F_STATIC])  # held: up to breakaway
         T0 = eta * (F_p - F_seal) / n - m_e * dcb * v * v
@@ -293,7 +333,7 @@ def evaluate(t, y, p, stage, mode, dy, aux):
         dy[P.S_XP] = v_p
         dy[P.S_VP] = a_p
         F_cable_p = n * T0 / eta  # force the piston puts into the cable
-        damp = p[P.C_CABLE] * d_stretch * d_stretch if stretch > 0.0 else 0.0
+        damp = (T0 - p[P.K_CABLE] * stretch) * d_stretch if stretch > 0.0 else 0.0
     else:
         dy[P.S_XP] = 0.0
         dy[P.S_VP] = 0.0
@@ -338,6 +378,7 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     aux[P.AX_QC] = Q_c
     aux[P.AX_MDOT_EX] = mdot_ex
     aux[P.AX_STRETCH] = stretch
+    aux[P.AX_PULL_RAW] = T_raw if elastic else T
     aux[P.AX_DRAG] = drag
     aux[P.AX_THRUST] = thrust
     aux[P.AX_AIRSPEED] = airspeed
@@ -389,8 +430,14 @@ def event_functions(t, y, p, stage, aux, g):
         g[EV_FLOW_REGIME + 2 * j] = d
         g[EV_FLOW_REGIME + 2 * j + 1] = -d
     if p[P.ELASTIC] != 0.0:
-        g[EV_SLACK] = aux[P.AX_STRETCH]
-        g[EV_TAUT] = -aux[P.AX_STRETCH]
+        g[EV_SLACK] = aux[P.AX_PULL_RAW]  # the tension reaches zero
+        g[EV_TAUT] = -aux[P.AX_STRETCH]   # stretched again
+        if y[P.S_VP] < 0.0:
+            g[EV_PISTON_HEAD] = y[P.S_XP]  # the piston comes back to the head
+    elif stage == P.STAGE_SLIDING:
+        g[EV_SLACK] = aux[P.AX_TCABLE]  # a rigid cable would have to push
+    if p[P.ROD_SIDE] != 0.0 and p[P.X_CUSHION] > 0.0:
+        g[EV_CUSHION] = p[P.X_CUSHION] - aux[P.AX_XP]
     if stage == P.STAGE_HELD:
         g[EV_BREAKAWAY] = -aux[P.AX_ASTATIC]
     elif stage == P.STAGE_SLIDING:
@@ -419,7 +466,9 @@ def event_scale(p, ev):
         return p[P.SCALE_V]
     if ev == EV_STROKE_END or ev == EV_RAIL_END:
         return p[P.SCALE_X]
-    if ev == EV_SLACK or ev == EV_TAUT:
+    if ev == EV_SLACK:
+        return p[P.MASS] * p[P.G] + 1.0
+    if ev == EV_TAUT or ev == EV_PISTON_HEAD or ev == EV_CUSHION:
         return p[P.SCALE_X] * 1e-3
     return 1.0  # flow-regime boundaries: pressure ratios
 
@@ -444,7 +493,8 @@ E_AERO_DRAG = 14        # 11.6
 E_THRUST = 15           # minus the propeller's work (11.6)
 E_ROD_EXHAUST = 16      # enthalpy blown out of the rod side (11.4)
 E_INLET_JET = 17        # minus the inlet jet's work (paper option)
-N_ENERGY = 18
+E_PISTON_STOP = 18      # piston's kinetic energy lost on the cylinder head (11.5)
+N_ENERGY = 19
 
 
 @njit(cache=True)
@@ -462,7 +512,7 @@ def energy_lines(y, p):
     spring = 0.0
     if p[P.ELASTIC] != 0.0:
         v_p = y[P.S_VP]
-        kinetic_tr = 0.5 * (m_p + n * n * p[P.M_CABLE_EQ]) * v_p * v_p
+        kinetic_tr = 0.5 * piston_body_mass(p) * v_p * v_p
         stretch = cable_stretch(y, p)
         if stretch > 0.0:
             spring = 0.5 * p[P.K_CABLE] * stretch * stretch
@@ -489,6 +539,7 @@ def energy_lines(y, p):
         -y[P.S_WTHRUST],                                       # E_THRUST
         y[P.S_HEX],                                            # E_ROD_EXHAUST
         -y[P.S_WJ],                                            # E_INLET_JET
+        y[P.S_WSTOP],                                          # E_PISTON_STOP
     )
 
 

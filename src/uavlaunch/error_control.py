@@ -52,7 +52,7 @@ def states_in_use(p):
     if p[P.ROD_SIDE] != 0.0:
         n += 3  # rod-side mass, pressure, exhaust enthalpy
     if p[P.ELASTIC] != 0.0:
-        n += 3  # piston position, speed, damper work
+        n += 4  # piston position, speed, damper work, stop loss
     if p[P.PISTON] != 0.0:
         n += 1  # seal work
     if p[P.HEAT] != 0.0:

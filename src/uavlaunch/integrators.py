@@ -32,7 +32,9 @@ from .dynamics import (
     EV_CONTACT_B,
     EV_DECELERATION,
     EV_MODE_RESELECT,
+    EV_PISTON_HEAD,
     EV_RAIL_END,
+    EV_SLACK,
     EV_STICK,
     EV_STROKE_END,
     N_EVENTS,
@@ -42,6 +44,7 @@ from .dynamics import (
     event_scale,
     initial_mode,
     mode_at,
+    piston_body_mass,
     rod_volume,
     total_energy,
 )
@@ -65,6 +68,8 @@ ST_LEFT_RAIL = 6
 ST_TOO_MANY_EVENTS = 7
 ST_GAS_STATE = 8      # a pressure or gas mass became non-positive
 ST_NO_REST_MODE = 9
+# (10-14 are the batch's own codes, see batch.STATUS_NAMES)
+ST_CABLE_SLACK = 15   # a rigid cable's tension fell to zero (it would have to push)
 
 MAX_EVENTS = 256
 
@@ -425,6 +430,12 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 a_s = contact_at(p, mode, p[P.MU_S], aux)[0]
                 if a_s <= 0.0:
                     stage = P.STAGE_HELD
+            elif ev == EV_PISTON_HEAD:
+                # inelastic stop of the piston on the cylinder head (model.md 11.5)
+                y[P.S_WSTOP] += 0.5 * piston_body_mass(p) * y[P.S_VP] ** 2
+                y[P.S_VP] = 0.0
+            elif ev == EV_SLACK and p[P.ELASTIC] == 0.0:
+                status = ST_CABLE_SLACK
             elif ev == EV_DECELERATION or ev == EV_STROKE_END or ev == EV_RAIL_END:
                 stage = P.STAGE_SEPARATED
                 status = ST_SEPARATED

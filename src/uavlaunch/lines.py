@@ -162,6 +162,12 @@ class LineLosses(NamedTuple):
     S_total: object     # valve and hose in series [m^2]
     volume: object      # hose inner volume pi D^2 L / 4 [m^3]
     wall_area: object   # hose inner wall area pi D L [m^2]
+    mach: object        # estimate of the hose's Mach number, S_total / A_hose [-]
+
+
+# above this hose Mach number the incompressible loss model is approximate
+# (compressibility adds to the loss: Fanno flow); a warning is given
+MACH_LIMIT = 0.3
 
 
 def combine_line(S_valve, p_u, T_u, k, R, diameter, length, roughness, minor_loss=np.nan):
@@ -197,6 +203,9 @@ def combine_line(S_valve, p_u, T_u, k, R, diameter, length, roughness, minor_los
         Re=Re, f=f, K_friction=K_friction, K_minor=K_minor, K_line=K_line, S_line=S_line,
         S_valve=S_valve, S_total=series_area(S_valve, S_line),
         volume=math.pi * D**2 / 4.0 * L, wall_area=math.pi * D * L,
+        # the combined element passes the flow of a sonic throat of S_total;
+        # at a similar density the hose carries it at about this Mach number
+        mach=series_area(S_valve, S_line) / (math.pi * D**2 / 4.0),
     )
 
 
@@ -204,7 +213,9 @@ def line_report(launcher: Launcher) -> dict[str, float]:
     """The line losses of a launcher's hose, for docs and checks (whether or
     not ``model.hose`` is enabled): ``Re``, ``f``, ``K_friction``,
     ``K_minor``, ``K_line``, ``S_line``, ``S_valve``, ``S_total`` [m^2],
-    ``volume`` [m^3], ``wall_area`` [m^2]; for an ISO 6358 valve also
+    ``volume`` [m^3], ``wall_area`` [m^2], ``mach`` (the hose's estimated
+    Mach number, S_total / A_hose; above MACH_LIMIT the incompressible loss
+    model is approximate); for an ISO 6358 valve also
     ``C_valve`` and ``C_total`` [m^3/(s Pa)]."""
     env, hose, valve = launcher.environment, launcher.model.hose, launcher.valve
     k, R = env.heat_capacity_ratio, env.gas_constant

@@ -283,6 +283,11 @@ def _pack_options(p: np.ndarray, v: Mapping[str, float | np.ndarray]) -> None:
     exhaust = (get("model.rod_side.exhaust_discharge_coefficient") * np.pi
                * get("model.rod_side.exhaust_diameter") ** 2 / 4.0)
     put(P.S_EXHAUST, np.where(rod, exhaust, 0.0))
+    cushion = np.asarray(get("model.rod_side.cushion_length"), dtype=float)
+    put(P.X_CUSHION, np.where(rod & (cushion > 0.0),
+                              np.asarray(v["cylinder.stroke"]) - cushion, 0.0))
+    put(P.S_CUSHION, np.where(rod, get("model.rod_side.exhaust_discharge_coefficient") * np.pi
+                              * get("model.rod_side.cushion_diameter") ** 2 / 4.0, 0.0))
 
     # 11.5 transmission: inertia, elasticity, geometry
     inertia = _on(v, "transmission_inertia")

@@ -120,8 +120,10 @@ C_BRAKE = 91       # brake linear damping [N s/m]
 C_HYD = 92         # hydraulic damper coefficient [N s^2/m^2]
 STALL_SPEED = 93   # payload stall speed [m/s] (NaN: not given)
 V_HOSE = 94        # hose volume, part of the dead volume [m^3] (11.1)
+X_CUSHION = 95     # piston position where the cushion closes the main exhaust [m] (11.4)
+S_CUSHION = 96     # cushion orifice effective area Cd*A [m^2] (11.4)
 
-N_PARAMS = 95
+N_PARAMS = 97
 
 # state vector layout (section 7, plus the energy-audit integrals of section 8)
 S_MT = 0     # tank gas mass [kg]
@@ -145,7 +147,8 @@ S_Q = 16     # heat from the walls into the gas, tank + cylinder [J]
 S_WDRAG = 17  # work against aerodynamic drag [J]
 S_WTHRUST = 18  # work done by the propeller thrust (a source) [J]
 S_HEX = 19   # enthalpy exhausted from the rod side to the atmosphere [J]
-N_STATES = 20
+S_WSTOP = 20  # kinetic energy lost when the piston stops on the cylinder head [J]
+N_STATES = 21
 
 # stages (model.md section 1)
 STAGE_HELD = 0     # stationary: held by static friction (or the rear stop)
@@ -187,4 +190,5 @@ AX_DRAG = 30     # aerodynamic drag [N]
 AX_THRUST = 31   # propeller thrust [N]
 AX_AIRSPEED = 32  # payload airspeed, ground speed + headwind [m/s]
 AX_PR = 33       # rod-side pressure, absolute [Pa] (P_atm when vented)
-N_AUX = 34
+AX_PULL_RAW = 34  # cable pull before clipping at zero (elastic), else the tension [N]
+N_AUX = 35

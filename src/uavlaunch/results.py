@@ -23,9 +23,11 @@ from .dynamics import (
     EV_BREAKAWAY,
     EV_CONTACT_A,
     EV_CONTACT_B,
+    EV_CUSHION,
     EV_DECELERATION,
     EV_FLOW_REGIME,
     EV_MODE_RESELECT,
+    EV_PISTON_HEAD,
     EV_RAIL_END,
     EV_SLACK,
     EV_STICK,
@@ -276,6 +278,9 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
         EV_VALVE_SHUT: ("valve-shut", "valve fully closed"),
         EV_SLACK: ("cable-slack", "elastic cable goes slack (stretch reaches zero)"),
         EV_TAUT: ("cable-taut", "elastic cable is taut again"),
+        EV_PISTON_HEAD: ("piston-at-head", "the piston came back to the cylinder head and stops"),
+        EV_CUSHION: ("cushion", "the piston enters the end-of-stroke cushion: the rod side "
+                                "exhausts through the cushion orifice only"),
     }
     for code, t, y, mode, before in zip(ev_code, ev_t, ev_y, ev_mode, modes_before, strict=True):
         t, x, v = float(t), float(y[P.S_X]), float(y[P.S_V])
@@ -322,9 +327,28 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
     return tuple(events)
 
 
-def _warnings(p, cols) -> tuple[str, ...]:
+def _warnings(launcher, p, Y, cols) -> tuple[str, ...]:
     """Engineering warnings about a completed launch (model.md section 11)."""
     out = []
+    if launcher.model.hose.enabled:
+        from .lines import MACH_LIMIT, line_report
+
+        mach = line_report(launcher)["mach"]
+        if mach > MACH_LIMIT:
+            out.append(
+                f"the hose runs at about Mach {mach:.2f} at the valve's choked flow: its "
+                f"incompressible loss model is approximate above Mach {MACH_LIMIT} (the real "
+                "loss is larger); a wider model.hose.diameter keeps it valid")
+    if p[P.AERO] != 0.0:
+        from .dynamics import aero_forces
+
+        weight = p[P.M_PAYLOAD] * p[P.G] * p[P.COS_THETA]
+        lift = max(aero_forces(float(v), p)[1] for v in Y[:, P.S_V])
+        if lift > weight:
+            out.append(
+                f"the payload's lift ({lift:.4g} N) exceeds its weight normal to the rail "
+                f"({weight:.4g} N) before separation: the UAV would lift off its cradle unless "
+                "it is latched to the shuttle (the model keeps it attached)")
     margin = float(cols["stall_margin"])
     if math.isfinite(margin) and margin < STALL_MARGIN_WARNING:
         out.append(
@@ -423,7 +447,7 @@ def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_
         payload_kinetic_energy=value("payload_kinetic_energy"),
         steps=stats["steps"],
         method=stats["method"],
-        warnings=_warnings(p, cols),
+        warnings=_warnings(launcher, p, Y, cols),
     )
     return LaunchResult(
         config=launcher, summary=summary, events=events, energy=audit, solver=stats,

@@ -80,6 +80,9 @@ _STATUS_TEXT = {
     7: "too many events (the shuttle chatters between stick and slip or contact modes)",
     8: "a gas pressure or mass became non-positive (step too large for rk4: reduce solver.dt)",
     9: "the shuttle cannot rest on the rail (no valid contact mode at rest)",
+    15: "the cable goes slack: its tension fell to zero while the shuttle slides (drag, "
+    "back pressure or a closing valve), and a rigid cable cannot push; switch on "
+    "model.cable_elasticity to follow the slack cable",
 }
 
 STAGE_NAMES = ("held", "sliding", "separated")

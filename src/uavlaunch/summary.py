@@ -22,6 +22,7 @@ from .dynamics import (
     E_HOSE_GAS,
     E_INLET_JET,
     E_KINETIC,
+    E_PISTON_STOP,
     E_POTENTIAL,
     E_RAIL_FRICTION,
     E_ROD_EXHAUST,
@@ -107,12 +108,13 @@ ENERGY_LINES = {
     "transmission_loss": E_TRANSMISSION_LOSS, "seal_friction": E_SEAL_FRICTION,
     "cable_damping": E_CABLE_DAMPING, "wall_heat": E_WALL_HEAT, "aero_drag": E_AERO_DRAG,
     "thrust_work": E_THRUST, "rod_exhaust": E_ROD_EXHAUST, "inlet_jet_work": E_INLET_JET,
+    "piston_stop": E_PISTON_STOP,
 }
 ENERGY_FINAL_KEYS = (
     "tank_gas", "cylinder_gas", "hose_gas", "rod_gas", "payload_kinetic", "shuttle_kinetic",
     "transmission_kinetic", "potential", "cable_spring", "rail_friction", "atmosphere",
     "transmission_loss", "seal_friction", "cable_damping", "wall_heat", "aero_drag",
-    "thrust_work", "rod_exhaust", "inlet_jet_work",
+    "thrust_work", "rod_exhaust", "inlet_jet_work", "piston_stop",
 )
 # the lines of the paper model, always reported; the others only when used
 PAPER_ENERGY_KEYS = (
