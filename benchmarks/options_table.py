@@ -38,6 +38,7 @@ TESTS = {
     "cable_geometry": "test_options_physics.py (far pulley, kinematics)",
     "aero": "test_options_physics.py (thrust work, lift unloading)",
     "brake": "test_brake.py (closed forms vs solve_ivp)",
+    "piston mass, no seals": "(reference row for cable_elasticity)",
 }
 
 
@@ -60,6 +61,11 @@ def main():
     variants = [("baseline (paper)", base)] + [
         (name, base.replace(f"model.{name}.enabled", True)) for name in OPTION_TABLES
     ]
+    # the elastic cable makes the piston its own body with model.piston.mass:
+    # this run (rigid cable, that piston mass, no seals) separates the two
+    variants.append(("piston mass, no seals", base.replace_many({
+        "model.piston.enabled": True, "model.piston.seal_coulomb": 0.0,
+        "model.piston.seal_viscous": 0.0})))
     simulate(base)  # compile / load the cache
     rows = []
     t_base = None

@@ -203,7 +203,12 @@ def summary_columns(p, y0, y1, acc):
         cols["payload_mean_acceleration_g"] = v_sep / (
             (acc[..., ACC_T_SEP] - acc[..., ACC_T_BREAK]) * g)
     # brake phase after separation (section 11.7)
-    brake = brake_phase(p, np.where(separated, v_sep, nan), y1[..., P.S_X])
+    keys = ("stopping_distance", "stopping_time", "peak_deceleration", "rail_margin",
+            "brake_energy")
+    if np.any(p[..., P.BRAKE] != 0.0):
+        brake = brake_phase(p, np.where(separated, v_sep, nan), y1[..., P.S_X])
+    else:  # no brake anywhere: skip the closed forms
+        brake = dict.fromkeys(keys, np.full(np.shape(v_sep), nan))
     cols["brake_stopping_distance"] = brake["stopping_distance"]
     cols["brake_stopping_time"] = brake["stopping_time"]
     cols["brake_peak_deceleration_g"] = brake["peak_deceleration"] / g
