@@ -533,7 +533,10 @@ def test_elastic_cable_oscillates_at_the_two_body_frequency(base, k, ratio):
     crossings = t[i] - w[i] * (t[i + 1] - t[i]) / (w[i + 1] - w[i])
     assert len(crossings) >= 14
     assert 2.0 * np.mean(np.diff(crossings)) == pytest.approx(period, rel=0.02)
-    assert np.min(q[r.T > t_b]) > 0.0  # stays taut: the linear oscillator holds
+    # it stays taut while the piston moves (the linear oscillator holds); once
+    # the piston stops at its end of stroke the cable unloads to slack
+    moving = (r.T > t_b) & (r.aux[:, P.AX_XP] < p[P.STROKE])
+    assert np.min(q[moving]) > 0.0
 
 
 def test_elastic_cable_energy_closes_with_spring_and_damper_lines(base):
@@ -976,3 +979,38 @@ def test_the_piston_stop_is_an_event_of_the_elastic_cable(base):
     e = np.empty(N_ENERGY)
     energy_terms(y, p, e)
     assert e[E_PISTON_STOP] == 3.0
+
+
+def test_a_soft_cable_delivers_its_stretch_after_the_piston_stops(pl40):
+    """A very soft undamped cable: the piston reaches its end of stroke long
+    before the shuttle and stops there (inelastically, the piston_stop line);
+    the stretched cable then pulls the shuttle on, so the spring's energy is
+    not left behind at separation (less than 1 % of the payload's)."""
+    r = _sim(pl40, **{"model.cable_elasticity.enabled": True,
+                      "model.cable_elasticity.stiffness": 2000.0,
+                      "model.cable_elasticity.damping": 0.0,
+                      "solver.rtol": 1e-9, "solver.atol": 1e-9})
+    names = [e.name for e in r.events]
+    assert "piston-at-end" in names and names.index("piston-at-end") < names.index("separation")
+    assert abs(r.summary.energy_audit_residual) < 1e-7
+    assert r.energy.final["piston_stop"] > 0.0
+    assert r.energy.final["cable_spring"] < 0.01 * r.energy.final["payload_kinetic"]
+
+
+def test_thrust_that_would_push_a_rigid_cable_stops_the_run(pl40):
+    """600 N of thrust breaks the shuttle away before the (delayed) valve
+    opens; the piston's inertia then needs a pushing cable: an error."""
+    from uavlaunch.simulation import SimulationError
+
+    with pytest.raises(SimulationError, match="cable goes slack"):
+        _sim(pl40, **{"model.aero.enabled": True, "model.aero.thrust": 600.0,
+                      "model.piston.enabled": True, "model.valve_timing.enabled": True,
+                      "model.valve_timing.delay": 0.05})
+
+
+def test_a_cushion_wider_than_the_port_is_rejected(pl40):
+    from uavlaunch.config import ConfigError
+
+    with pytest.raises(ConfigError, match="cushion_diameter"):
+        pl40.replace_many({"model.rod_side.enabled": True,
+                           "model.rod_side.cushion_diameter": 0.05})

@@ -954,6 +954,14 @@ class Launcher(_Section):
                 f"must be < cylinder.bore ({format_si(bore, 'm')}) (got "
                 f"{format_si(opt.rod_side.rod_diameter, 'm')})",
             ))
+        if opt.rod_side.enabled and opt.rod_side.cushion_diameter >= opt.rod_side.exhaust_diameter:
+            problems.append((
+                ("model", "rod_side", "cushion_diameter"),
+                opt.rod_side.cushion_diameter,
+                f"must be < model.rod_side.exhaust_diameter "
+                f"({format_si(opt.rod_side.exhaust_diameter, 'm')}): the cushion restricts "
+                f"the exhaust (got {format_si(opt.rod_side.cushion_diameter, 'm')})",
+            ))
         if opt.rod_side.enabled and opt.rod_side.cushion_length >= self.cylinder.stroke:
             problems.append((
                 ("model", "rod_side", "cushion_length"),

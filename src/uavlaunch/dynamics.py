@@ -44,7 +44,9 @@ EV_TAUT = EV_VALVE_START + 4
 EV_PISTON_HEAD = EV_VALVE_START + 5
 # the rod side's cushion closes the main exhaust port (section 11.4)
 EV_CUSHION = EV_VALVE_START + 6
-N_EVENTS = EV_CUSHION + 1
+# the elastic cable's piston reaches the end of its stroke and stops there
+EV_PISTON_END = EV_VALVE_START + 7
+N_EVENTS = EV_PISTON_END + 1
 # not an event function: a mode chosen anew after an unlocated contact change
 EV_MODE_RESELECT = N_EVENTS
 
@@ -284,6 +286,8 @@ def evaluate(t, y, p, stage, mode, dy, aux):
         a_p = (F_p - F_seal - n * T0 / eta) / piston_body_mass(p)
         if x_p <= 0.0 and v_p <= 0.0 and a_p < 0.0:
             a_p = 0.0  # resting on the cylinder head
+        elif x_p >= p[P.STROKE] and v_p >= 0.0 and a_p > 0.0:
+            a_p = 0.0  # resting at the end of stroke
     else:
         m_e = p[P.M_CABLE_EQ] + (eta * m_p / (n * n) if piston_on else 0.0)
         if piston_on:
@@ -430,10 +434,13 @@ def event_functions(t, y, p, stage, aux, g):
         g[EV_FLOW_REGIME + 2 * j] = d
         g[EV_FLOW_REGIME + 2 * j + 1] = -d
     if p[P.ELASTIC] != 0.0:
-        g[EV_SLACK] = aux[P.AX_PULL_RAW]  # the tension reaches zero
+        if aux[P.AX_STRETCH] > 1e-9 * p[P.SCALE_X]:  # (not on round-off stretch)
+            g[EV_SLACK] = aux[P.AX_PULL_RAW]  # the tension reaches zero
         g[EV_TAUT] = -aux[P.AX_STRETCH]   # stretched again
         if y[P.S_VP] < 0.0:
             g[EV_PISTON_HEAD] = y[P.S_XP]  # the piston comes back to the head
+        elif y[P.S_VP] > 0.0:
+            g[EV_PISTON_END] = p[P.STROKE] - y[P.S_XP]  # it reaches its end of stroke
     elif stage == P.STAGE_SLIDING:
         g[EV_SLACK] = aux[P.AX_TCABLE]  # a rigid cable would have to push
     if p[P.ROD_SIDE] != 0.0 and p[P.X_CUSHION] > 0.0:
@@ -444,10 +451,10 @@ def event_functions(t, y, p, stage, aux, g):
         x_stroke, x_rail = travel_limits(p)
         g[EV_STICK] = y[P.S_V]
         g[EV_DECELERATION] = aux[P.AX_A] - aux[P.AX_AFREE]
-        if p[P.ELASTIC] != 0.0:
-            g[EV_STROKE_END] = (p[P.STROKE] - y[P.S_XP]) * p[P.RATIO]
-        else:
-            g[EV_STROKE_END] = x_stroke - y[P.S_X]
+        # the shuttle reaches its brake at the stroke-end travel; with an
+        # elastic cable the piston stops at its end first and the stretched
+        # cable pulls the shuttle on
+        g[EV_STROKE_END] = x_stroke - y[P.S_X]
         g[EV_RAIL_END] = x_rail - y[P.S_X]
 
 
@@ -468,7 +475,7 @@ def event_scale(p, ev):
         return p[P.SCALE_X]
     if ev == EV_SLACK:
         return p[P.MASS] * p[P.G] + 1.0
-    if ev == EV_TAUT or ev == EV_PISTON_HEAD or ev == EV_CUSHION:
+    if ev == EV_TAUT or ev == EV_PISTON_HEAD or ev == EV_CUSHION or ev == EV_PISTON_END:
         return p[P.SCALE_X] * 1e-3
     return 1.0  # flow-regime boundaries: pressure ratios
 
@@ -493,7 +500,7 @@ E_AERO_DRAG = 14        # 11.6
 E_THRUST = 15           # minus the propeller's work (11.6)
 E_ROD_EXHAUST = 16      # enthalpy blown out of the rod side (11.4)
 E_INLET_JET = 17        # minus the inlet jet's work (paper option)
-E_PISTON_STOP = 18      # piston's kinetic energy lost on the cylinder head (11.5)
+E_PISTON_STOP = 18      # piston's kinetic energy lost at its stops, head or end (11.5)
 N_ENERGY = 19
 
 

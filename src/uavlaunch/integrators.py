@@ -32,6 +32,7 @@ from .dynamics import (
     EV_CONTACT_B,
     EV_DECELERATION,
     EV_MODE_RESELECT,
+    EV_PISTON_END,
     EV_PISTON_HEAD,
     EV_RAIL_END,
     EV_SLACK,
@@ -339,6 +340,8 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
             ev = EV_BREAKAWAY
         elif stage == P.STAGE_SLIDING and y[P.S_V] <= 0.0 and f0[P.S_V] < 0.0:
             ev = EV_STICK  # at rest and pushed back: it never slides backwards
+        elif stage == P.STAGE_SLIDING and p[P.ELASTIC] == 0.0 and g0[EV_SLACK] < 0.0:
+            ev = EV_SLACK  # a rigid cable that would already have to push
         else:
             if method == METHOD_RODAS4 and need_jac:
                 jacobian(t, y, f0, p, stage, mode, J, K, aux)
@@ -430,10 +433,12 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 a_s = contact_at(p, mode, p[P.MU_S], aux)[0]
                 if a_s <= 0.0:
                     stage = P.STAGE_HELD
-            elif ev == EV_PISTON_HEAD:
-                # inelastic stop of the piston on the cylinder head (model.md 11.5)
+            elif ev == EV_PISTON_HEAD or ev == EV_PISTON_END:
+                # inelastic stop of the piston on the cylinder head or at the
+                # end of its stroke (model.md 11.5)
                 y[P.S_WSTOP] += 0.5 * piston_body_mass(p) * y[P.S_VP] ** 2
                 y[P.S_VP] = 0.0
+                y[P.S_XP] = 0.0 if ev == EV_PISTON_HEAD else p[P.STROKE]
             elif ev == EV_SLACK and p[P.ELASTIC] == 0.0:
                 status = ST_CABLE_SLACK
             elif ev == EV_DECELERATION or ev == EV_STROKE_END or ev == EV_RAIL_END:

@@ -27,6 +27,7 @@ from .dynamics import (
     EV_DECELERATION,
     EV_FLOW_REGIME,
     EV_MODE_RESELECT,
+    EV_PISTON_END,
     EV_PISTON_HEAD,
     EV_RAIL_END,
     EV_SLACK,
@@ -276,9 +277,11 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
         EV_VALVE_START: ("valve-start", "valve starts to open (end of the opening delay)"),
         EV_VALVE_CLOSE: ("valve-closing", "valve starts to close (closing command)"),
         EV_VALVE_SHUT: ("valve-shut", "valve fully closed"),
-        EV_SLACK: ("cable-slack", "elastic cable goes slack (stretch reaches zero)"),
+        EV_SLACK: ("cable-slack", "elastic cable goes slack (its tension reaches zero)"),
         EV_TAUT: ("cable-taut", "elastic cable is taut again"),
         EV_PISTON_HEAD: ("piston-at-head", "the piston came back to the cylinder head and stops"),
+        EV_PISTON_END: ("piston-at-end", "the piston reached the end of its stroke and stops; "
+                                         "the stretched cable pulls the shuttle on"),
         EV_CUSHION: ("cushion", "the piston enters the end-of-stroke cushion: the rod side "
                                 "exhausts through the cushion orifice only"),
     }
@@ -329,7 +332,16 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
 
 def _warnings(launcher, p, Y, cols) -> tuple[str, ...]:
     """Engineering warnings about a completed launch (model.md section 11)."""
+    from .dynamics import travel_limits
+
     out = []
+    x_sep, x_stroke = float(cols["separation_position"]), float(travel_limits(p)[0])
+    if str(cols["separation_reason"]) == "deceleration" and x_sep < 0.5 * x_stroke:
+        out.append(
+            f"the payload separated early, by deceleration at x = {x_sep:.4g} m of the "
+            f"{x_stroke:.4g} m to the end of stroke: the shuttle fell behind the free payload "
+            "(thrust, drag, a soft cable or back pressure); the launch velocity is that of "
+            "this early separation")
     if launcher.model.hose.enabled:
         from .lines import MACH_LIMIT, line_report
 

@@ -199,9 +199,10 @@ def summary_columns(p, y0, y1, acc):
     airspeed = np.where(p[..., P.AERO] != 0.0, v_sep + p[..., P.V_WIND], nan)
     cols["launch_airspeed"] = airspeed
     cols["stall_margin"] = airspeed / p[..., P.STALL_SPEED]
+    duration = acc[..., ACC_T_SEP] - acc[..., ACC_T_BREAK]
     with np.errstate(divide="ignore", invalid="ignore"):
-        cols["payload_mean_acceleration_g"] = v_sep / (
-            (acc[..., ACC_T_SEP] - acc[..., ACC_T_BREAK]) * g)
+        cols["payload_mean_acceleration_g"] = np.where(
+            duration > 0.0, v_sep / (duration * g), np.where(separated, 0.0, nan))
     # brake phase after separation (section 11.7)
     keys = ("stopping_distance", "stopping_time", "peak_deceleration", "rail_margin",
             "brake_energy")
