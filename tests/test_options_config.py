@@ -38,6 +38,7 @@ from uavlaunch.packing import (
     sweepable_paths,
     vary,
 )
+from uavlaunch.rosenbrock import dynamic_size
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 PL40 = EXAMPLES / "pl40_class.toml"
@@ -282,7 +283,7 @@ def test_disabled_options_pack_neutral_values():
                   P.V_HOSE, P.X_CUSHION, P.S_CUSHION):
         assert p[index] == 0.0, index
     assert p[P.T_CLOSE] == math.inf
-    assert p[P.N_DYN_USED] == 6
+    assert dynamic_size(p) == 6
     assert p[P.M_PISTON] == 2.0          # packed even when off: the elastic cable uses it
     assert p[P.STALL_SPEED] == 18.0      # packed even when aero is off, since given
     assert math.isnan(pack(load_config(LIGHT))[P.STALL_SPEED])  # not given
@@ -323,7 +324,7 @@ def test_enabled_options_pack_as_the_spec_says():
     beta = math.atan(0.1 / 2.6)
     assert p[P.BETA] == pytest.approx(beta)
     assert (p[P.COS_BETA], p[P.SIN_BETA]) == pytest.approx((math.cos(beta), math.sin(beta)))
-    assert p[P.N_DYN_USED] == 10
+    assert dynamic_size(p) == 10
     # 11.6: rho from the ambient state
     rho = env.pressure / (env.gas_constant * env.temperature)
     assert p[P.CDA] == pytest.approx(0.5 * rho * 0.05 * 0.8)
@@ -346,7 +347,7 @@ def test_given_values_replace_the_derived_ones():
     assert p[P.F_STATIC] == 120.0
     assert p[P.M_CABLE_EQ] == pytest.approx(0.01 / 0.05**2 + 0.3)
     assert p[P.CDA] == pytest.approx(0.5 * 1.0 * 0.05 * 0.8)
-    assert p[P.N_DYN_USED] == 8  # rod side on, cable rigid
+    assert dynamic_size(p) == 8  # rod side on, cable rigid
 
 
 def test_design_values_and_sweepable_paths():

@@ -41,6 +41,7 @@ from uavlaunch.integrators import (
     integrate,
 )
 from uavlaunch.packing import pack
+from uavlaunch.rosenbrock import dynamic_size
 from uavlaunch.valve import opening_fraction
 
 INF = math.inf
@@ -76,7 +77,6 @@ def piston(p, mass=2.0, coulomb=0.0, breakaway=None, stribeck_velocity=0.02, vis
 def rod_side(p, rod_diameter=0.025, exhaust_area=0.8 * math.pi * 0.006**2 / 4, dead_volume=5e-5):
     p[P.ROD_SIDE], p[P.A_ROD] = 1.0, math.pi * rod_diameter**2 / 4
     p[P.V_R0], p[P.S_EXHAUST] = dead_volume, exhaust_area
-    p[P.N_DYN_USED] = max(p[P.N_DYN_USED], 8.0)
 
 
 def transmission_inertia(p, m_eq=0.8):  # default: 0.5 * 1 kg disc + 0.3 kg cable
@@ -85,7 +85,6 @@ def transmission_inertia(p, m_eq=0.8):  # default: 0.5 * 1 kg disc + 0.3 kg cabl
 
 def cable_elasticity(p, stiffness=5e5, damping=200.0):
     p[P.ELASTIC], p[P.K_CABLE], p[P.C_CABLE] = 1.0, stiffness, damping
-    p[P.N_DYN_USED] = 10.0
 
 
 def cable_geometry(p, distance=2.6, offset=0.1):
@@ -776,7 +775,7 @@ def test_disabled_options_pack_their_neutral_values(base):
             P.THRUST0, P.THRUST1, P.BRAKE, P.F_BRAKE, P.K_BRAKE, P.C_BRAKE, P.C_HYD,
             P.V_HOSE]
     assert [base[i] for i in zero] == [0.0] * len(zero)
-    assert base[P.T_CLOSE] == INF and base[P.N_DYN_USED] == 6.0
+    assert base[P.T_CLOSE] == INF and dynamic_size(base) == 6
     assert base[P.T_OPEN] == 0.0 and base[P.BETA] == 0.0  # the paper's own values
 
 

@@ -32,21 +32,13 @@ def _det3(a11, a12, a13, a21, a22, a23, a31, a32, a33):
 
 @njit(cache=True)
 def solve_contact(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta):
-    """:func:`solve_contact_cs` with the cable angle beta and the rail angle
-    theta given in rad."""
-    return solve_contact_cs(
-        mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, math.cos(beta), math.sin(beta),
-        x_F, y_F, g, math.cos(theta), math.sin(theta),
+    """:func:`solve_contact_ext` for a given cable tension T, cable angle beta
+    and rail angle theta [rad], with no transmission inertia or aerodynamic
+    forces (the paper model)."""
+    return solve_contact_ext(
+        mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, 0.0, math.cos(beta), math.sin(beta),
+        x_F, y_F, g, math.cos(theta), math.sin(theta), 0.0, 0.0, 0.0,
     )
-
-
-@njit(cache=True)
-def solve_contact_cs(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, cb, sb, x_F, y_F, g,
-                     ct, st):
-    """:func:`solve_contact_ext` with a given cable tension T and no
-    transmission inertia or aerodynamic forces (the paper model)."""
-    return solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, 0.0, cb, sb,
-                             x_F, y_F, g, ct, st, 0.0, 0.0, 0.0)
 
 
 @njit(cache=True)

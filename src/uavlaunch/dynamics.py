@@ -230,23 +230,23 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     h_ex = 0.0
     A_atm = A_p  # piston area the atmosphere pushes on
     if rod_side:
-        cp = k * R / (k - 1.0)
         A_r = A_p - p[P.A_ROD]
         P_r = y[P.S_PR]
         V_r = rod_volume(x_p, p)
         T_r = gas_temperature(P_r, V_r, y[P.S_MR], R)
-        S_ex = exhaust_area(x_p, p)
+        # out to the atmosphere, or back in, with upstream stagnation properties
         if P_r >= P_atm:
-            mdot_ex = nozzle_flow(S_ex, P_r, T_r, P_atm, 1.0 / k, p[P.B_CRIT],
-                                  p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL])[0]
-            h_ex = cp * T_r
+            p_u, T_ex, p_d, sign = P_r, T_r, P_atm, 1.0
         else:
-            mdot_ex = -nozzle_flow(S_ex, P_atm, p[P.T_ATM], P_r, 1.0 / k,
-                                   p[P.B_CRIT], p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL])[0]
-            h_ex = cp * p[P.T_ATM]
+            p_u, T_ex, p_d, sign = P_atm, p[P.T_ATM], P_r, -1.0
+        mdot_ex = sign * nozzle_flow(exhaust_area(x_p, p), p_u, T_ex, p_d, 1.0 / k,
+                                     p[P.B_CRIT], p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL])[0]
+        h_ex = k * R / (k - 1.0) * T_ex
         A_atm = p[P.A_ROD]
         dy[P.S_MR] = -mdot_ex
-        dy[P.S_PR] = (-k * R * (h_ex / cp) * mdot_ex + k * P_r * A_r * v_p) / V_r
+        # a chamber whose volume shrinks as the piston advances: the
+        # cylinder's equation with the flow and the face speed reversed
+        dy[P.S_PR] = cylinder_pressure_rate(-mdot_ex, T_ex, P_r, V_r, A_r, -v_p, k, R)
     else:
         dy[P.S_MR] = 0.0
         dy[P.S_PR] = 0.0
@@ -391,8 +391,9 @@ def evaluate(t, y, p, stage, mode, dy, aux):
 
 @njit(cache=True)
 def travel_limits(p):
-    """(shuttle travel at the piston's end of stroke, travel at the rail end) [m]
-    (with a rigid cable; an elastic cable's end of stroke is on x_p)."""
+    """(shuttle travel at the piston's end of stroke, travel at the rail end) [m]:
+    with a rigid cable the shuttle is there when the piston reaches its stroke;
+    an elastic cable's piston stops there first (EV_PISTON_END)."""
     x_stroke = travel_at_payout(p[P.STROKE] * p[P.RATIO], p[P.COS_BETA], p[P.CABLE_GEOM] != 0.0,
                                 p[P.D_PULLEY], p[P.H_PULLEY], p[P.L_CABLE0])
     return x_stroke, p[P.X_RAIL]

@@ -37,10 +37,7 @@ def state_count(p):
     """Length of the state vector the integrators step: the paper model's
     N_PAPER_STATES, or all N_STATES when an option with states of its own
     is on (model.md section 11); the others then stay zero."""
-    if (p[P.ROD_SIDE] != 0.0 or p[P.ELASTIC] != 0.0 or p[P.PISTON] != 0.0 or p[P.HEAT] != 0.0
-            or p[P.AERO] != 0.0):
-        return P.N_STATES
-    return P.N_PAPER_STATES
+    return P.N_STATES if states_in_use(p) > P.N_PAPER_STATES else P.N_PAPER_STATES
 
 
 @njit(cache=True)
@@ -48,7 +45,7 @@ def states_in_use(p):
     """Number of states the launcher's model uses: the paper's 6 physical
     states and 4 audit integrals, plus those of the options switched on
     (model.md section 11). States of options that are off stay zero."""
-    n = 10
+    n = P.N_PAPER_STATES
     if p[P.ROD_SIDE] != 0.0:
         n += 3  # rod-side mass, pressure, exhaust enthalpy
     if p[P.ELASTIC] != 0.0:

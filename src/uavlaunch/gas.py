@@ -29,13 +29,20 @@ def critical_ratio(k):
 
 
 @njit(cache=True)
+def choked_coefficient(k, R):
+    """sqrt(k/R) (2/(k+1))^((k+1)/(2(k-1))) [s sqrt(K)/m]: a nozzle of effective
+    area S passes S p_u c / sqrt(T_u) when choked (model.md section 2)."""
+    return math.sqrt(k / R) * (2.0 / (k + 1.0)) ** ((k + 1.0) / (2.0 * (k - 1.0)))
+
+
+@njit(cache=True)
 def nozzle_constants(k, R):
     """Constants of the isentropic nozzle law for gas (k, R):
     (1/k, B, choked coefficient sqrt(k/R) (2/(k+1))^((k+1)/(2(k-1))),
     subsonic coefficient sqrt(2k/((k-1)R)), tail coefficient = the subsonic
     flux at R_LAMINAR x sqrt(T_u) / (1 - R_LAMINAR))."""
     inv_k = 1.0 / k
-    c_choked = math.sqrt(k / R) * (2.0 / (k + 1.0)) ** ((k + 1.0) / (2.0 * (k - 1.0)))
+    c_choked = choked_coefficient(k, R)
     c_sub = math.sqrt(2.0 * k / ((k - 1.0) * R))
     r1k = R_LAMINAR**inv_k
     c_tail = c_sub * math.sqrt(r1k * r1k - R_LAMINAR * r1k) / (1.0 - R_LAMINAR)

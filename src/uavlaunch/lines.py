@@ -58,6 +58,7 @@ from fluids.fittings import bend_rounded, entrance_sharp, exit_normal
 from fluids.friction import friction_factor as _fluids_friction_factor
 
 from .gas import RHO_REF, T_REF
+from .gas import choked_coefficient as gas_choked_coefficient
 
 if TYPE_CHECKING:
     from .config import Launcher
@@ -88,12 +89,8 @@ def air_viscosity(T):
 
 
 def choked_coefficient(k, R):
-    """Choked-flow coefficient of the isentropic nozzle,
-    ``sqrt(k / R) (2 / (k + 1))^((k + 1) / (2 (k - 1)))`` [s sqrt(K) / m]
-    (:func:`uavlaunch.gas.nozzle_constants`, in numpy): a nozzle of effective
-    area S passes ``S p_u c / sqrt(T_u)`` when choked."""
-    k, R = np.asarray(k, float), np.asarray(R, float)
-    return np.sqrt(k / R) * (2.0 / (k + 1.0)) ** ((k + 1.0) / (2.0 * (k - 1.0)))
+    """:func:`uavlaunch.gas.choked_coefficient` over numpy arrays of (k, R)."""
+    return _vectorised(gas_choked_coefficient, k, R)
 
 
 def iso6358_equivalent_area(C, k, R):

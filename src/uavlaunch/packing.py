@@ -195,7 +195,7 @@ def _on(v: Mapping[str, float | np.ndarray], table: str) -> np.ndarray:
 
 
 def _pack_options(p: np.ndarray, v: Mapping[str, float | np.ndarray]) -> None:
-    """Fill params 49..94 (model.md section 11) from the option design values,
+    """Fill params 49..95 (model.md section 11) from the option design values,
     and the paper's entries the enabled options change: S_VALVE / C_VALVE and
     V_0 (hose), T_OPEN (valve timing), BETA, COS_BETA, SIN_BETA (cable
     geometry). Every switch and every value may be an array of one per design.
@@ -327,7 +327,6 @@ def _pack_options(p: np.ndarray, v: Mapping[str, float | np.ndarray]) -> None:
     put(P.STALL_SPEED, get("model.aero.stall_speed"))
 
     # leading dynamic states of the Rosenbrock Jacobian
-    put(P.N_DYN_USED, np.where(elastic, 10.0, np.where(rod, 8.0, 6.0)))
 
     # 11.7 brake phase after separation
     brake = _on(v, "brake")

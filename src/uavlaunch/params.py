@@ -111,19 +111,18 @@ THRUST0 = 83       # propeller thrust at zero airspeed [N]
 THRUST1 = 84       # thrust slope with airspeed [N/(m/s)]
 X_AERO = 85        # point of action (payload CG) in the shuttle frame [m]
 Y_AERO = 86
-N_DYN_USED = 87    # states that feed back into the derivatives (6, 8 or 10; see rosenbrock)
 # 11.7 brake phase after separation (post-processed, closed form)
-BRAKE = 88         # 0: none, 1: constant force, 2: spring-damper, 3: hydraulic (c v^2)
-F_BRAKE = 89       # constant brake force [N] (also the preload of kinds 2, 3)
-K_BRAKE = 90       # brake spring stiffness [N/m]
-C_BRAKE = 91       # brake linear damping [N s/m]
-C_HYD = 92         # hydraulic damper coefficient [N s^2/m^2]
-STALL_SPEED = 93   # payload stall speed [m/s] (NaN: not given)
-V_HOSE = 94        # hose volume, part of the dead volume [m^3] (11.1)
-X_CUSHION = 95     # piston position where the cushion closes the main exhaust [m] (11.4)
-S_CUSHION = 96     # cushion orifice effective area Cd*A [m^2] (11.4)
+BRAKE = 87         # 0: none, 1: constant force, 2: spring-damper, 3: hydraulic (c v^2)
+F_BRAKE = 88       # constant brake force [N] (also the preload of kinds 2, 3)
+K_BRAKE = 89       # brake spring stiffness [N/m]
+C_BRAKE = 90       # brake linear damping [N s/m]
+C_HYD = 91         # hydraulic damper coefficient [N s^2/m^2]
+STALL_SPEED = 92   # payload stall speed [m/s] (NaN: not given)
+V_HOSE = 93        # hose volume, part of the dead volume [m^3] (11.1)
+X_CUSHION = 94     # piston position where the cushion closes the main exhaust [m] (11.4)
+S_CUSHION = 95     # cushion orifice effective area Cd*A [m^2] (11.4)
 
-N_PARAMS = 97
+N_PARAMS = 96
 
 # state vector layout (section 7, plus the energy-audit integrals of section 8)
 S_MT = 0     # tank gas mass [kg]

@@ -330,7 +330,7 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
     return tuple(events)
 
 
-def _warnings(launcher, p, Y, cols) -> tuple[str, ...]:
+def _warnings(launcher, p, aux, cols) -> tuple[str, ...]:
     """Engineering warnings about a completed launch (model.md section 11)."""
     from .dynamics import travel_limits
 
@@ -352,10 +352,8 @@ def _warnings(launcher, p, Y, cols) -> tuple[str, ...]:
                 f"incompressible loss model is approximate above Mach {MACH_LIMIT} (the real "
                 "loss is larger); a wider model.hose.diameter keeps it valid")
     if p[P.AERO] != 0.0:
-        from .dynamics import aero_forces
-
         weight = p[P.M_PAYLOAD] * p[P.G] * p[P.COS_THETA]
-        lift = max(aero_forces(float(v), p)[1] for v in Y[:, P.S_V])
+        lift = float(np.max(aux[:, P.AX_FY]))  # the lift at every stored point
         if lift > weight:
             out.append(
                 f"the payload's lift ({lift:.4g} N) exceeds its weight normal to the rail "
@@ -459,7 +457,7 @@ def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_
         payload_kinetic_energy=value("payload_kinetic_energy"),
         steps=stats["steps"],
         method=stats["method"],
-        warnings=_warnings(launcher, p, Y, cols),
+        warnings=_warnings(launcher, p, aux, cols),
     )
     return LaunchResult(
         config=launcher, summary=summary, events=events, energy=audit, solver=stats,

@@ -11,9 +11,8 @@ The Jacobian J is computed by forward differences of the same
 physical states (gas masses and pressures, position, velocity; and the
 rod-side gas and the piston of the options of model.md section 11) feed
 back into the derivatives; the energy-audit integrals do not, so J has zero
-columns there and the linear solve factors only the leading block of the
-states in use (params.N_DYN_USED: 6 for the paper model, 8 or 10 with the
-options).
+columns there and the linear solve factors only the block of those states
+(dynamic_size: 6 for the paper model, 8 or 10 with the options).
 """
 
 import math
@@ -69,8 +68,8 @@ N_WORK = 14
 @njit(cache=True)
 def dynamic_size(p):
     """Number of states that feed back into f: the paper's six, + 2 for the
-    rod side, + 2 for the elastic cable's piston (params.N_DYN_USED)."""
-    return max(6, int(p[P.N_DYN_USED]))
+    rod side, + 2 for the elastic cable's piston (see dynamic_state)."""
+    return 6 + (2 if p[P.ROD_SIDE] != 0.0 else 0) + (2 if p[P.ELASTIC] != 0.0 else 0)
 
 
 @njit(cache=True)
