@@ -31,6 +31,7 @@ from typing import Annotated, Any, get_args
 
 import typer
 
+from . import __version__
 from .config import OPTION_TABLES, _model_in
 
 __all__ = ["Variant", "compare_command", "option_tables", "register",
@@ -309,12 +310,6 @@ def table_rows(variants: list[Variant]) -> list[dict[str, Any]]:
 # output
 
 
-def _version() -> str:
-    from . import __version__
-
-    return __version__
-
-
 def comparison_json(variants: list[Variant], baseline, inputs: dict[str, Any]) -> dict[str, Any]:
     """The ``--format json`` object: version, inputs, the full baseline
     config and one entry per variant (its summary, or its error)."""
@@ -332,8 +327,8 @@ def comparison_json(variants: list[Variant], baseline, inputs: dict[str, Any]) -
             entry["error"] = variant.error
         out_variants.append(entry)
     return jsonable({
-        "version": _version(),
-        "uavlaunch_version": _version(),  # the key of the other commands' outputs
+        "version": __version__,
+        "uavlaunch_version": __version__,  # the key of the other commands' outputs
         "inputs": inputs,
         "config": baseline.to_dict(),
         "units": COLUMNS,
@@ -385,16 +380,11 @@ def write_csv(path: Path, variants: list[Variant], baseline) -> None:
     """The table as CSV (SI columns, :data:`COLUMNS`); '#' lines carry the
     version, the full baseline config and the units (read back with
     ``pd.read_csv(path, comment="#")``)."""
-    from .outputs import jsonable
+    from .outputs import csv_header
 
-    header = [
-        f"# uavlaunch {_version()}",
-        "# config: " + json.dumps(jsonable(baseline.to_dict())),
-        "# units: " + json.dumps(COLUMNS),
-    ]
     names = ["variant", "toggles", "status", *COLUMNS, "error"]
     with open(path, "w", newline="", encoding="utf-8") as f:
-        f.write("\n".join(header) + "\n")
+        f.write(csv_header(__version__, {"config": baseline.to_dict(), "units": COLUMNS}))
         writer = csv.DictWriter(f, fieldnames=names)
         writer.writeheader()
         for row in table_rows(variants):

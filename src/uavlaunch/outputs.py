@@ -1,8 +1,10 @@
-"""What every output shares: JSON-safe values and the progress bar of a
-long run (on stderr, so stdout stays clean for ``--format json``)."""
+"""What every output shares: JSON-safe values, the metadata header of a
+CSV file and the progress bar of a long run (on stderr, so stdout stays
+clean for ``--format json``)."""
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Iterator, Mapping
@@ -27,6 +29,15 @@ def jsonable(value: Any) -> Any:
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     return value
+
+
+def csv_header(version: str, sections: Mapping[str, Any]) -> str:
+    """The '#' lines that open a CSV file: ``# uavlaunch VERSION``, then one
+    ``# name: JSON`` line per section (config, summary, units...), so that
+    ``pd.read_csv(path, comment="#")`` reads the table below them."""
+    lines = [f"# uavlaunch {version}"]
+    lines += [f"# {name}: " + json.dumps(jsonable(value)) for name, value in sections.items()]
+    return "\n".join(lines) + "\n"
 
 
 @contextmanager

@@ -40,7 +40,7 @@ from .dynamics import (
     EV_VALVE_START,
 )
 from .integrators import ACC_E0, ACC_E_END
-from .outputs import jsonable
+from .outputs import csv_header, jsonable
 from .summary import (
     PAPER_ENERGY_KEYS,
     SEPARATION_REASONS,
@@ -214,15 +214,11 @@ class LaunchResult:
     def to_csv(self, path: str | Path) -> None:
         """Time series as CSV; '#' header lines carry the version, config,
         summary and units (read back with ``pd.read_csv(path, comment="#")``)."""
-        meta = self.metadata()
-        lines = [
-            f"# uavlaunch {self.version}",
-            "# config: " + json.dumps(jsonable(meta["config"])),
-            "# summary: " + json.dumps(jsonable(self.summary.to_dict())),
-            "# units: " + json.dumps(self.units),
-        ]
+        header = csv_header(self.version, {"config": self.metadata()["config"],
+                                           "summary": self.summary.to_dict(),
+                                           "units": self.units})
         with open(path, "w", newline="") as f:
-            f.write("\n".join(lines) + "\n")
+            f.write(header)
             self._timeseries.to_csv(f, index=False)
 
     def to_parquet(self, path: str | Path) -> None:
