@@ -3,7 +3,8 @@ error of the launch velocity and the separation time over the fixed random
 design set of benchmarks/design_set.py, against a tight reference, as a
 function of rtol (atol = rtol) for the adaptive methods; and the energy-audit
 residual |E(end) - E(0)| / E(0) (its maximum over the set) at every
-tolerance.
+tolerance. atol = rtol x ATOL_RATIO (config/accuracy.py), as solver.accuracy
+sets them.
 
 Reference: Rodas4 at rtol = atol = 1e-12; its own error is bounded by
 comparing it with DOPRI5 at 1e-12 (an independent method, a different step
@@ -24,11 +25,11 @@ import numpy as np
 import pandas as pd
 from design_set import design_set, separation_causes
 
-from uavlaunch.config.accuracy import ACCURACY_LEVELS, tolerances
+from uavlaunch.config.accuracy import ACCURACY_LEVELS, ATOL_RATIO, tolerances
 from uavlaunch.engine.batch import simulate_designs
 
-RTOLS = (1e-11, 1e-10, 3e-10, 1e-9, 3e-9, 1e-8, 2e-8, 3e-8, 5e-8, 1e-7, 3e-7, 1e-6)
-METHODS = ("rodas4", "dopri5")
+RTOLS = (1e-11, 1e-10, 1e-9, 3e-9, 1e-8, 2e-8, 3e-8, 5e-8, 1e-7, 2e-7, 3e-7, 1e-6)
+METHODS = ("auto", "rodas4", "dopri5")
 
 
 def run(designs, method, rtol, atol=None):
@@ -36,7 +37,7 @@ def run(designs, method, rtol, atol=None):
     frames = []
     for law, (base, changes) in designs.items():
         b = base.replace_many({"solver.method": method, "solver.rtol": rtol,
-                               "solver.atol": rtol if atol is None else atol})
+                               "solver.atol": rtol * ATOL_RATIO if atol is None else atol})
         frame = simulate_designs(b, changes)
         frame["valve_law"] = law
         frames.append(frame)
@@ -58,14 +59,14 @@ def main(n=1000):
     designs = design_set(n)
     run(design_set(4), "rodas4", 1e-8)  # compile / load the kernel first
     t0 = time.perf_counter()
-    ref = run(designs, "rodas4", 1e-12)
+    ref = run(designs, "rodas4", 1e-12, 1e-14)
     wall = time.perf_counter() - t0
     print(f"design set: {n} designs (benchmarks/design_set.py), seed fixed; reference Rodas4 "
           f"rtol 1e-12 ({wall:.1f} s)")
     print(f"  statuses of the reference: {ref['status'].value_counts()[lambda c: c > 0].to_dict()}")
     print(f"  separation causes: {separation_causes(ref)}")
     print(f"  valve laws: {ref['valve_law'].value_counts().to_dict()}")
-    chk = run(designs, "dopri5", 1e-12)
+    chk = run(designs, "dopri5", 1e-12, 1e-14)
     ev, et, de, same, _ = errors(chk, ref)
     print(f"  reference check, DOPRI5 rtol 1e-12 vs Rodas4 rtol 1e-12: max |dv/v| {ev:.1e}, "
           f"max |dt/t| {et:.1e}, same statuses {same}\n")

@@ -32,9 +32,11 @@ SEED = 20261215
 
 
 def base_launchers():
-    """{valve law: base launcher at the default accuracy (no pinned rtol)}."""
+    """{valve law: base launcher at the default method and accuracy (the
+    example's pinned method and tolerances removed)}."""
     pl40 = load_config(ROOT / "examples" / "pl40_class.toml")
     data = pl40.model_dump(exclude_none=True)
+    data["solver"].pop("method", None)
     data["solver"].pop("rtol", None)
     data["solver"].pop("atol", None)
     from uavlaunch.config.launcher import launcher_from_dict

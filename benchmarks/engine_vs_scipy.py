@@ -1,24 +1,33 @@
-"""One launch of the reference launcher: the compiled Rodas4 engine at the
+"""One launch of the reference launcher: the compiled engine (method "auto",
+the default: DOPRI5 with a stiffness switch to Rodas4) at the
 default accuracy (solver.accuracy = "default": launch velocity and separation
 time within 1e-6 of a tight reference, docs/engine.md) against scipy's LSODA
 on the same model (benchmarks/lsoda_reference.py) at the largest rtol whose
 launch velocity is within 1e-6 too (the same answer accuracy), the core's
 fixed-step RK4 at the largest step that is accurate to 1e-6 m/s, and the
-core's DOPRI5, all measured in this process. Times are best-of-N (minimum)
+core's Rodas4 and DOPRI5 alone, all measured in this process. Times are best-of-N (minimum)
 wall times: the machine is shared and noisy.
 
     python benchmarks/engine_vs_scipy.py
 """
 
+import numpy as np
 from _common import reference_launcher
 from _timing import best_of
 from lsoda_reference import lsoda_launch
 
 from uavlaunch import simulate
 from uavlaunch.config.accuracy import tolerances
-from uavlaunch.engine.integrators import METHOD_DOPRI5, METHOD_RK4, METHOD_RODAS4, integrate
+from uavlaunch.engine.integrators import (
+    METHOD_AUTO,
+    METHOD_DOPRI5,
+    METHOD_RK4,
+    METHOD_RODAS4,
+    integrate,
+)
 from uavlaunch.physics import params as P
 from uavlaunch.physics.packing import pack
+from uavlaunch.physics.variant import variant_of
 
 TARGET_US = 50.0        # one launch of the compiled engine (issue target)
 TARGET_VS_LSODA = 100.0  # at least this many times faster than LSODA (issue target)
@@ -35,8 +44,11 @@ def main():
     s = launcher.solver
     t_max, max_steps = s.t_max, s.max_steps
 
+    paper = variant_of(p)  # the lean compiled path (every option off), as simulate() uses
+
     def run(method, rtol, atol, h0):
-        return integrate(p, method, rtol, atol, h0, t_max, max_steps, False, False)
+        return integrate(p, method, rtol, atol, h0, t_max, max_steps, False, False, np.inf,
+                         paper)
 
     def v_of(out):
         assert out[8] == 0, f"no separation (status {out[8]})"
@@ -50,13 +62,18 @@ def main():
     print("all times: best (minimum) wall time of N repeats, this process, this machine\n")
 
     # (a) the compiled engine at the default accuracy
-    rd, ad = tolerances("rodas4", "default")
-    t_eng, out = best_of(lambda: run(METHOD_RODAS4, rd, ad, 1e-6), 200)
-    print(f"(a) Rodas4 engine, accuracy 'default' (rtol {rd:g}; best of 200): "
+    rd, ad = tolerances("auto", "default")
+    t_eng, out = best_of(lambda: run(METHOD_AUTO, rd, ad, 1e-6), 200)
+    print(f"(a) engine 'auto', accuracy 'default' (rtol {rd:g}, atol {ad:g}; best of 200): "
           f"{t_eng * 1e6:8.1f} us, {out[9]} steps, {out[10]} rejected, {out[11]} f-evals, "
           f"|dv/v| = {abs(v_of(out) / v_ref - 1):.1e}")
-    t_eng8, out8 = best_of(lambda: run(METHOD_RODAS4, 1e-8, 1e-8, 1e-6), 200)
-    print(f"    Rodas4 engine rtol 1e-8 (the examples' pinned rtol; best of 200): "
+    rr, ar = tolerances("rodas4", "default")
+    t_ro, out_ro = best_of(lambda: run(METHOD_RODAS4, rr, ar, 1e-6), 200)
+    print(f"    Rodas4 alone, accuracy 'default' (rtol {rr:g}; best of 200): "
+          f"{t_ro * 1e6:8.1f} us, {out_ro[9]} steps, {out_ro[10]} rejected, "
+          f"|dv/v| = {abs(v_of(out_ro) / v_ref - 1):.1e}")
+    t_eng8, out8 = best_of(lambda: run(METHOD_AUTO, 1e-8, 1e-8, 1e-6), 200)
+    print(f"    engine 'auto' rtol = atol = 1e-8 (the examples' pinned tolerances; best of 200): "
           f"{t_eng8 * 1e6:8.1f} us, {out8[9]} steps, |dv/v| = {abs(v_of(out8) / v_ref - 1):.1e}")
 
     # (b) LSODA on the same model, at the same answer accuracy
@@ -109,6 +126,7 @@ def main():
           f"{'met' if t_ls / t_eng >= TARGET_VS_LSODA else 'NOT met'})")
     print(f"ratio RK4 / engine:    {t_rk / t_eng:7.2f}x")
     print(f"ratio DOPRI5 / engine: {t_dp / t_eng:7.2f}x")
+    print(f"ratio Rodas4 / engine: {t_ro / t_eng:7.2f}x")
     print(f"engine, one launch:    {t_eng * 1e6:7.1f} us  (target <= {TARGET_US:.0f} us: "
           f"{'met' if t_eng * 1e6 <= TARGET_US else 'NOT met'}, "
           f"{t_eng * 1e6 / TARGET_US:.2f} of it)")

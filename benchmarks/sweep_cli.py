@@ -3,7 +3,7 @@ and peak memory against the number of cases.
 
 Throughput: the 200 x 100 grid payload 5..45 kg x tank 4..12 bar gauge of
 the reference launcher at the default accuracy (the example with its pinned
-rtol removed, so solver.accuracy = "default" applies), in cases/s on all
+method and rtol removed, so method "auto" at solver.accuracy = "default" applies), in cases/s on all
 cores; process start, imports and cache load are excluded by timing a 2 x 2
 grid the same way and subtracting it (best of N each).
 
@@ -31,9 +31,9 @@ TARGET_MB = 400.0       # peak RSS of a 10^6-case CLI sweep (issue target)
 
 
 def default_accuracy_config(folder: Path) -> Path:
-    """The example without its pinned rtol/atol lines."""
+    """The example without its pinned method and rtol/atol lines."""
     text = PL40.read_text(encoding="utf-8")
-    text = re.sub(r"(?m)^(rtol|atol) = .*\n", "", text)
+    text = re.sub(r"(?m)^(method|rtol|atol) = .*\n", "", text)
     path = folder / "pl40_default_accuracy.toml"
     path.write_text(text, encoding="utf-8")
     return path

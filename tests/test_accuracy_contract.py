@@ -20,7 +20,7 @@ import pytest
 
 from uavlaunch import load_config
 from uavlaunch.config import ConfigError
-from uavlaunch.config.accuracy import ACCURACY_LEVELS, MEASURED, tolerances
+from uavlaunch.config.accuracy import ACCURACY_LEVELS, ATOL_RATIO, MEASURED, tolerances
 from uavlaunch.engine.batch import simulate_designs
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,7 +44,7 @@ def designs():
 
 @pytest.fixture(scope="module")
 def reference(designs):
-    return _run(designs, rtol=1e-12, atol=1e-12)
+    return _run(designs, method="rodas4", rtol=1e-12, atol=1e-14)
 
 
 def _max_error(frame, ref):
@@ -70,7 +70,10 @@ def test_accuracy_promise_holds_on_the_subset(designs, reference, accuracy):
 def test_default_accuracy_sets_the_tolerances_and_rtol_overrides_it():
     base = design_set(2)["isentropic"][0]
     assert base.solver.rtol is None and base.solver.accuracy == "default"
-    assert base.solver.tolerances() == tolerances("rodas4", "default")
+    assert base.solver.method == "auto"
+    assert base.solver.tolerances() == tolerances("auto", "default")
+    rtol, atol = base.solver.tolerances()
+    assert atol == pytest.approx(rtol * ATOL_RATIO, rel=1e-12)
     pinned = base.replace_many({"solver.rtol": 1e-9})
     assert pinned.solver.tolerances() == (1e-9, 1e-9)  # atol follows rtol
     assert pinned.replace("solver.atol", 1e-7).solver.tolerances() == (1e-9, 1e-7)
@@ -83,7 +86,7 @@ def test_tolerances_come_from_the_measured_table_with_margin():
     for method, table in MEASURED.items():
         for name, target in ACCURACY_LEVELS.items():
             rtol, atol = tolerances(method, name)
-            assert atol == rtol
+            assert atol == pytest.approx(rtol * ATOL_RATIO, rel=1e-12)
             assert dict(table)[rtol] * 2.0 <= target
 
 

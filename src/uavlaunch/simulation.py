@@ -31,6 +31,7 @@ from .physics import params as P
 from .physics.contact import MODE_NAMES
 from .physics.dynamics import GEOM_JAM, GEOM_REST, geometry_check
 from .physics.packing import pack
+from .physics.variant import variant_of
 from .results.launch import build_result
 from .startup import prepare
 
@@ -130,7 +131,8 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
     t_max = s.t_max if t_end is None else float(t_end)
     h_max = math.inf if s.max_step is None else s.max_step
     rtol, atol = s.tolerances()
-    args = (p, method, rtol, atol, h0, t_max, s.max_steps, t_end is not None, True, h_max)
+    paper = variant_of(p)  # the lean compiled path when every option is off
+    args = (p, method, rtol, atol, h0, t_max, s.max_steps, t_end is not None, True, h_max, paper)
     loaded = prepare(integrate, *args)  # a first call loads or compiles: not solver time
     wall = time.perf_counter()
     out = integrate(*args)
@@ -155,8 +157,8 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
             reason + f"; contact mode {MODE_NAMES[int(mode[-1])]}",
             float(T[-1]), STAGE_NAMES[int(stage[-1])], _state_dict(Y[-1]),
         )
-    aux = auxiliary_series(p, T, Y, stage, mode)
-    energy = energy_series(p, Y)
+    aux = auxiliary_series(p, T, Y, stage, mode, paper)
+    energy = energy_series(p, Y, paper)
     residual = abs(energy[-1] - energy[0]) / energy[0]
     limit = audit_limit(s)
     if not residual <= limit:

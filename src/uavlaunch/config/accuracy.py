@@ -8,30 +8,40 @@ benchmarks/design_set.py (1,000 designs, both valve laws, all three
 separation causes). The tolerances come from the measured table below
 (benchmarks/accuracy.py prints it): the largest rtol whose measured maximum
 error is at most half the target (a factor 2 of margin for designs outside
-the set). atol = rtol (on states scaled to order one).
+the set). atol = rtol x ATOL_RATIO, on states scaled by their nominal
+sizes: with atol = rtol the error control of a weak launch (0.4 m/s
+against a velocity scale of 50 m/s) was absolute, and its relative error
+100 x rtol; a hundredth of rtol makes it relative down to 1 % of the scale.
 """
 
 # named accuracies: target relative error of launch velocity and separation time
 ACCURACY_LEVELS = {"default": 1e-6, "tight": 1e-8}
 SAFETY = 2.0  # the chosen rtol's measured max error is <= target / SAFETY
-FINEST = 3e-9  # the finest numeric accuracy accepted (the Rodas4 table's reach)
+FINEST = 3e-9  # the finest numeric accuracy accepted (the tables' reach)
+ATOL_RATIO = 1e-2  # atol / rtol of every accuracy level
 
-# (rtol = atol, measured max relative error over the design set, launch
-# velocity and separation time together), by method: benchmarks/accuracy.py,
-# 1,000 designs. Only tolerances at which every design kept the reference's
-# outcome (status) are listed. The error is about 100 x rtol for Rodas4 and
-# 300 x for DOPRI5: rtol bounds the local error of one step, the answer
-# carries the global error of a whole launch.
+# (rtol, measured max relative error over the design set, launch velocity
+# and separation time together), by method, atol = rtol x ATOL_RATIO:
+# benchmarks/accuracy.py, 1,000 designs. Only tolerances at which every
+# design kept the reference's outcome (status) are listed (at 5e-8, 1e-7 and
+# 3e-7 a weak design near the stall limit changes outcome with DOPRI5). The
+# error is 10-40 x rtol: rtol bounds the local error of one step, the
+# answer carries the global error of a whole launch.
 MEASURED = {
+    "auto": (
+        (1e-11, 3.29e-10), (1e-10, 3.35e-09), (1e-09, 3.46e-08), (3e-09, 1.07e-07),
+        (1e-08, 3.78e-07), (2e-08, 7.54e-07), (3e-08, 1.15e-06), (2e-07, 8.37e-06),
+        (1e-06, 4.28e-05),
+    ),
     "rodas4": (
-        (1e-11, 1.33e-9), (1e-10, 1.42e-8), (3e-10, 4.12e-8), (1e-9, 1.27e-7),
-        (3e-9, 3.64e-7), (1e-8, 1.09e-6), (2e-8, 2.16e-6), (3e-8, 3.08e-6),
-        (5e-8, 4.57e-6), (1e-7, 8.38e-6), (3e-7, 2.37e-5), (1e-6, 6.28e-5),
+        (1e-11, 1.11e-10), (1e-10, 1.25e-09), (1e-09, 1.24e-08), (3e-09, 3.64e-08),
+        (1e-08, 1.18e-07), (2e-08, 2.3e-07), (3e-08, 3.39e-07), (5e-08, 5.56e-07),
+        (1e-07, 1.07e-06), (2e-07, 2.05e-06), (3e-07, 2.98e-06), (1e-06, 8.83e-06),
     ),
     "dopri5": (
-        (1e-12, 1.2e-9), (1e-11, 1.10e-8), (1e-10, 1.10e-7), (3e-10, 3.28e-7),
-        (1e-9, 9.37e-7), (3e-9, 2.49e-6), (2e-8, 1.60e-5), (3e-8, 3.27e-5),
-        (1e-7, 9.00e-5), (3e-7, 2.41e-4),
+        (1e-11, 3.29e-10), (1e-10, 3.35e-09), (1e-09, 3.46e-08), (3e-09, 1.07e-07),
+        (1e-08, 3.78e-07), (2e-08, 7.54e-07), (3e-08, 1.15e-06), (2e-07, 8.37e-06),
+        (1e-06, 4.28e-05),
     ),
 }
 
@@ -42,10 +52,11 @@ def target_error(accuracy: str | float) -> float:
 
 
 def tolerances(method: str, accuracy: str | float) -> tuple[float, float]:
-    """(rtol, atol) that meet ``accuracy`` with ``method`` ("rodas4",
-    "adaptive" or "dopri5"; rk4 has no tolerances and gets the default's)."""
-    table = MEASURED["dopri5" if method == "dopri5" else "rodas4"]
+    """(rtol, atol) that meet ``accuracy`` with ``method`` ("auto",
+    "adaptive", "rodas4" or "dopri5"; rk4 has no tolerances and gets the
+    default's)."""
+    table = MEASURED[method if method in MEASURED else "auto"]
     target = target_error(accuracy)
     fitting = [rtol for rtol, worst in table if worst * SAFETY <= target]
     rtol = max(fitting) if fitting else min(rtol for rtol, _ in table)
-    return rtol, rtol
+    return rtol, float(f"{rtol * ATOL_RATIO:.12g}")

@@ -288,11 +288,13 @@ MAX_STEPS = 1_000_000_000
 class Solver(_Section):
     """Time integration (docs/model.md section 7)."""
 
-    method: Literal["rodas4", "adaptive", "dopri5", "rk4"] = Field(
-        default="rodas4",
-        description="rodas4: adaptive Rosenbrock, stiff, the default engine ('adaptive' is "
-        "the same); dopri5: adaptive explicit Dormand-Prince 5(4), the reference path for "
-        "cross-checking; rk4: fixed-step classical Runge-Kutta (the paper's method)",
+    method: Literal["auto", "adaptive", "rodas4", "dopri5", "rk4"] = Field(
+        default="auto",
+        description="auto: the default engine ('adaptive' is the same), explicit "
+        "Dormand-Prince 5(4) that switches to Rosenbrock Rodas4 once the launch turns stiff; "
+        "rodas4: adaptive Rosenbrock throughout; dopri5: explicit Dormand-Prince 5(4) "
+        "throughout, the reference path for cross-checking; rk4: fixed-step classical "
+        "Runge-Kutta (the paper's method)",
     )
     accuracy: Literal["default", "tight"] | Annotated[float, Field(ge=FINEST, le=1e-3)] = Field(
         default="default",

@@ -20,6 +20,7 @@ from numba import njit, prange
 from ..physics import params as P
 from ..physics.dynamics import GEOM_OK, geometry_check
 from ..physics.packing import check_ranges, pack_values, vary
+from ..physics.variant import variant_of
 from ..startup import watch_compiles
 from .integrators import (
     ACC_E0,
@@ -61,8 +62,9 @@ ST_STALLED = 14
 
 
 @njit(parallel=True, cache=True)
-def run_batch(Pm, method, rtol, atol, h0, t_max, max_steps, audit_limit):
-    """Integrate every row of the parameter matrix Pm in parallel.
+def run_batch(Pm, method, rtol, atol, h0, t_max, max_steps, audit_limit, paper=None):
+    """Integrate every row of the parameter matrix Pm in parallel (``paper``:
+    the model variant of every row, physics/variant.py).
 
     Returns (status, steps, accumulators, initial states, final states)."""
     n = Pm.shape[0]
@@ -78,7 +80,7 @@ def run_batch(Pm, method, rtol, atol, h0, t_max, max_steps, audit_limit):
         if code != GEOM_OK:
             status[i] = ST_GEOMETRY + code - 1
             continue
-        out = integrate(p, method, rtol, atol, h0, t_max, max_steps, False, False)
+        out = integrate(p, method, rtol, atol, h0, t_max, max_steps, False, False, np.inf, paper)
         st = out[8]
         a = out[12]
         if st == ST_SEPARATED:
@@ -126,7 +128,7 @@ def simulate_designs(launcher, changes: Mapping[str, np.ndarray] | None = None, 
     h0 = s.dt if s.method == "rk4" else min(1e-6, s.t_max)
     rtol, atol = s.tolerances()
     status, steps, acc, Y0, Y1 = run_batch(Pm, method, rtol, atol, h0, s.t_max,
-                                           s.max_steps, audit_limit(s))
+                                           s.max_steps, audit_limit(s), variant_of(Pm))
     cols, _, _ = summary_columns(Pm, Y0, Y1, acc)
     no_sep = status == ST_NO_SEPARATION
     status = np.where(no_sep & np.isnan(acc[:, ACC_T_BREAK]), ST_NO_BREAKAWAY, status)

@@ -6,6 +6,7 @@ import math
 from numba import njit
 
 from ..physics import params as P
+from ..physics.variant import on
 
 
 @njit(cache=True)
@@ -33,34 +34,35 @@ def nominal_size(p, i):
 
 
 @njit(cache=True)
-def state_count(p):
+def state_count(p, paper=None):
     """Length of the state vector the integrators step: the paper model's
     N_PAPER_STATES, or all N_STATES when an option with states of its own
-    is on (model.md section 11); the others then stay zero."""
-    return P.N_STATES if states_in_use(p) > P.N_PAPER_STATES else P.N_PAPER_STATES
+    is on (model.md section 11); the others then stay zero. (A constant
+    in the PAPER variant, physics/variant.py.)"""
+    return P.N_STATES if states_in_use(p, paper) > P.N_PAPER_STATES else P.N_PAPER_STATES
 
 
 @njit(cache=True)
-def states_in_use(p):
+def states_in_use(p, paper=None):
     """Number of states the launcher's model uses: the paper's 6 physical
     states and 4 audit integrals, plus those of the options switched on
     (model.md section 11). States of options that are off stay zero."""
     n = P.N_PAPER_STATES
-    if p[P.ROD_SIDE] != 0.0:
+    if on(paper, p, P.ROD_SIDE):
         n += 3  # rod-side mass, pressure, exhaust enthalpy
-    if p[P.ELASTIC] != 0.0:
+    if on(paper, p, P.ELASTIC):
         n += 4  # piston position, speed, damper work, stop loss
-    if p[P.PISTON] != 0.0:
+    if on(paper, p, P.PISTON):
         n += 1  # seal work
-    if p[P.HEAT] != 0.0:
+    if on(paper, p, P.HEAT):
         n += 1  # wall heat
-    if p[P.AERO] != 0.0:
+    if on(paper, p, P.AERO):
         n += 2  # drag and thrust work
     return n
 
 
 @njit(cache=True)
-def error_norm(err, y0, y1, p, rtol, atol, n):
+def error_norm(err, y0, y1, p, rtol, atol, n, paper=None):
     """RMS of the local error scaled per state (atol x nominal size + rtol x
     |y|) over the states in use (the unused ones have zero error); n is
     state_count(p), which the caller has at hand."""
@@ -75,16 +77,16 @@ def error_norm(err, y0, y1, p, rtol, atol, n):
     for i in range(P.N_PAPER_STATES, P.N_STATES):
         sc = atol * nominal_size(p, i) + rtol * max(abs(y0[i]), abs(y1[i]))
         total += (err[i] / sc) ** 2
-    return math.sqrt(total / states_in_use(p))
+    return math.sqrt(total / states_in_use(p, paper))
 
 
 @njit(cache=True)
-def state_ok(y, p):
+def state_ok(y, p, paper=None):
     """Finite, with positive gas masses and pressures (the rod side's too
     when it is modelled)."""
-    for i in range(state_count(p)):
+    for i in range(state_count(p, paper)):
         if not math.isfinite(y[i]):
             return False
-    if p[P.ROD_SIDE] != 0.0 and (y[P.S_MR] <= 0.0 or y[P.S_PR] <= 0.0):
+    if on(paper, p, P.ROD_SIDE) and (y[P.S_MR] <= 0.0 or y[P.S_PR] <= 0.0):
         return False
     return y[P.S_MT] > 0.0 and y[P.S_PT] > 0.0 and y[P.S_MC] > 0.0 and y[P.S_PC] > 0.0

@@ -50,13 +50,17 @@ from ..physics.dynamics import (
     total_energy,
 )
 from ..physics.valve import valve_moving
+from ..physics.variant import options_off
 from .error_control import state_count, state_ok
 from .rosenbrock import N_WORK, dense_output, jacobian, rodas4_step
-from .runge_kutta import dopri5_step, rk4_step
+from .runge_kutta import dopri5_step, dopri5_stiffness, rk4_step
 
 METHOD_RK4 = 0
 METHOD_DOPRI5 = 1
 METHOD_RODAS4 = 2
+METHOD_AUTO = 3  # DOPRI5, switching to Rodas4 for good once the launch turns stiff
+STIFF_RATIO = 3.25  # h |lambda| above which a DOPRI5 step is limited by stability
+STIFF_STEPS = 15    # ... in this many accepted steps before a switch (as DOPRI5's code)
 
 # run status
 ST_SEPARATED = 0
@@ -91,22 +95,23 @@ N_ACC = 12
 
 
 @njit(cache=True)
-def _take_step(method, t, y, f0, h, p, stage, mode, K, J, LU, y1, aux, rtol, atol):
+def _take_step(method, t, y, f0, h, p, stage, mode, K, J, LU, y1, aux, rtol, atol, paper):
     """One step of the chosen method; returns its scaled error norm (0 for RK4)."""
     if method == METHOD_RK4:
-        rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux)
+        rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux, paper)
         return 0.0
     if method == METHOD_DOPRI5:
-        return dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol)
-    return rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol)
+        return dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol, paper)
+    return rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol, paper)
 
 
 @njit(cache=True)
-def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux, g, rtol, atol):
+def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux, g, rtol, atol,
+                 paper):
     """Event function ``ev`` at the state one real step of size s from (t, y)."""
-    _take_step(method, t, y, f0, s, p, stage, mode, K, J, LU, ys, aux, rtol, atol)
-    evaluate(t + s, ys, p, stage, mode, fs, aux)
-    event_functions(t + s, ys, p, stage, aux, g)
+    _take_step(method, t, y, f0, s, p, stage, mode, K, J, LU, ys, aux, rtol, atol, paper)
+    evaluate(t + s, ys, p, stage, mode, fs, aux, paper)
+    event_functions(t + s, ys, p, stage, aux, g, paper)
     return g[ev]
 
 
@@ -137,20 +142,20 @@ def _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side, strict):
 
 
 @njit(cache=True)
-def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g):
+def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g, paper):
     """Root of event ``ev`` on Rodas4's dense output of the last step, as a
     step size in (0, h] (Illinois method; only f evaluations, no steps)."""
     s_lo, s_hi = 0.0, 1.0
     side = 0
     strict = g_lo == 0.0
-    n = state_count(p)
+    n = state_count(p, paper)
     for _ in range(60):
         if s_hi - s_lo <= 1e-13:
             break
         s = _illinois_point(s_lo, g_lo, s_hi, g_hi)
         dense_output(y, y1, K, s, ys, n)
-        evaluate(t + s * h, ys, p, stage, mode, fs, aux)
-        event_functions(t + s * h, ys, p, stage, aux, g)
+        evaluate(t + s * h, ys, p, stage, mode, fs, aux, paper)
+        event_functions(t + s * h, ys, p, stage, aux, g, paper)
         s_lo, g_lo, s_hi, g_hi, side = _illinois_update(s, g[ev], s_lo, g_lo, s_hi, g_hi, side,
                                                         strict)
     return s_hi * h
@@ -158,7 +163,7 @@ def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g)
 
 @njit(cache=True)
 def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, LU, aux,
-            rtol, atol):
+            rtol, atol, paper):
     """Step size s in (0, h] at which event ``ev`` fires, given g_lo > 0 at
     s = 0 and g_hi <= 0 at s = h: the Illinois method on real steps, tried
     first at ``s_guess`` when one is given (> 0). It stops at a trial whose
@@ -184,7 +189,7 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
         if s < 0.0:
             s = _illinois_point(s_lo, g_lo, s_hi, g_hi)
         gs = _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux, g,
-                          rtol, atol)
+                          rtol, atol, paper)
         trials += 1
         if abs(gs) <= tol_g and not (strict and gs >= 0.0):
             return s, trials
@@ -195,6 +200,28 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
 
 
 @njit(cache=True)
+def _method_constants(method):
+    """(f evaluations per step, order of the error estimate's step-size rule)."""
+    if method == METHOD_RK4:
+        return 3, 4.0
+    if method == METHOD_DOPRI5:
+        return 6, 5.0
+    return 6, 4.0
+
+
+@njit(cache=True)
+def _crossing_step(g0, g1, h):
+    """A step 2 % past the earliest event crossing in a step of size h with
+    event functions g0 at its start and g1 at its end, from the linear
+    interpolation of g (h if no event function crosses)."""
+    s = 1.0
+    for i in range(g0.shape[0]):
+        if g0[i] > 0.0 and g1[i] <= 0.0:
+            s = min(s, g0[i] / (g0[i] - g1[i]))
+    return h if s >= 1.0 else h * min(1.0, 1.02 * s + 1e-3)
+
+
+@njit(cache=True)
 def _grow(arr, n_new):
     out = np.empty((n_new,) + arr.shape[1:], dtype=arr.dtype)
     out[: arr.shape[0]] = arr
@@ -202,14 +229,14 @@ def _grow(arr, n_new):
 
 
 @njit(cache=True)
-def _accumulate(acc, y, aux, stage, p):
+def _accumulate(acc, y, aux, stage, p, paper):
     """Fold one stored point into the summary accumulators."""
     if stage == P.STAGE_SLIDING:
         acc[ACC_PEAK_A] = max(acc[ACC_PEAK_A], aux[P.AX_A])
         acc[ACC_MAX_FRICTION] = max(acc[ACC_MAX_FRICTION], aux[P.AX_F1] + aux[P.AX_F2])
     acc[ACC_PEAK_PULL] = max(acc[ACC_PEAK_PULL], aux[P.AX_TCABLE])
     acc[ACC_PEAK_PC] = max(acc[ACC_PEAK_PC], y[P.S_PC])
-    E = total_energy(y, p)
+    E = total_energy(y, p, paper)
     acc[ACC_E_END] = E
     acc[ACC_MAX_DE] = max(acc[ACC_MAX_DE], abs(E - acc[ACC_E0]))
 
@@ -248,16 +275,20 @@ def initial_state(p):
 
 
 @njit(cache=True)
-def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, h_max=np.inf):
+def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, h_max=np.inf,
+              paper=None):
     """Integrate one launch from valve opening to separation.
 
     Returns, in order: the stored points (t, y, stage, mode) at every accepted
     step and both sides of each event (only the last point unless
-    ``record``; steps are at most ``h_max`` long), the event log (code, t,
+    ``record``; steps are at most ``h_max`` long; ``paper``: the model
+    variant, physics/variant.py), the event log (code, t,
     state, mode after), the status
     (ST_*), the counts (accepted steps, rejected steps, f evaluations), and
     the summary accumulators (ACC_*).
     """
+    if paper is not None and not options_off(p):
+        raise ValueError("integrate: the PAPER variant needs every option off")
     n = P.N_STATES
     cap = 4096 if record else 2
     T_out = np.empty(cap)
@@ -292,6 +323,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     J = np.zeros((n, n))
     LU = np.empty((n, n))
     aux = np.empty(P.N_AUX)
+    aux_s = np.empty(P.N_AUX)  # scratch: aux of trial points that must not overwrite aux
     f0 = np.zeros(n)
     y1 = np.zeros(n)
     f1 = np.zeros(n)
@@ -299,10 +331,10 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     g1 = np.empty(N_EVENTS)
     ev_found = np.empty(N_EVENTS, dtype=np.int64)
     s_guess = np.empty(N_EVENTS)
-    evaluate(t, y, p, stage, mode, f0, aux)
-    event_functions(t, y, p, stage, aux, g0)
-    acc[ACC_E0] = total_energy(y, p)
-    _accumulate(acc, y, aux, stage, p)
+    evaluate(t, y, p, stage, mode, f0, aux, paper)
+    event_functions(t, y, p, stage, aux, g0, paper)
+    acc[ACC_E0] = total_energy(y, p, paper)
+    _accumulate(acc, y, aux, stage, p, paper)
     T_out[0] = t
     Y_out[0] = y
     stage_out[0] = stage
@@ -313,12 +345,13 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     nfev = 1
     h = h0
     need_jac = True
-    if method == METHOD_RK4:
-        step_evals, order = 3, 4.0
-    elif method == METHOD_DOPRI5:
-        step_evals, order = 6, 5.0
-    else:
-        step_evals, order = 6, 4.0
+    rejected = False  # the last step attempt was rejected
+    auto = method == METHOD_AUTO
+    if auto:
+        method = METHOD_DOPRI5
+    n_stiff = 0  # DOPRI5 steps that looked stiff (auto), see dopri5_stiffness
+    n_calm = 0
+    step_evals, order = _method_constants(method)
 
     while status < 0:
         if record and n_out + 2 >= T_out.shape[0]:  # room for a step and an event point
@@ -344,19 +377,29 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
             ev = EV_SLACK  # a rigid cable that would already have to push
         else:
             if method == METHOD_RODAS4 and need_jac:
-                jacobian(t, y, f0, p, stage, mode, J, K, aux)
-                nfev += 7 if valve_moving(t, p) else 6
+                jacobian(t, y, f0, p, stage, mode, J, K, aux, paper)
+                nfev += 7 if valve_moving(t, p, paper) else 6
                 need_jac = False
             h_try = min(h, h_max, t_max - t)
             err = _take_step(method, t, y, f0, h_try, p, stage, mode, K, J, LU, y1, aux,
-                             rtol, atol)
+                             rtol, atol, paper)
             nfev += step_evals
-            ok = state_ok(y1, p)
+            ok = state_ok(y1, p, paper)
             if method != METHOD_RK4:
                 if not ok or not math.isfinite(err) or err > 1.0:
                     n_rej += 1
+                    rejected = True
                     if ok and math.isfinite(err):
                         h = h_try * max(0.2, 0.9 * err ** (-1.0 / order))
+                        # a step across a kink of f (an event: a flow-regime
+                        # boundary, the valve fully open) fails however small
+                        # it gets until it ends near the kink: end the next
+                        # trial just past the crossing, where the event is
+                        # then located with steps that stay on one side
+                        evaluate(t + h_try, y1, p, stage, mode, f1, aux_s, paper)
+                        event_functions(t + h_try, y1, p, stage, aux_s, g1, paper)
+                        nfev += 1
+                        h = min(h, _crossing_step(g0, g1, h_try))
                     else:
                         h = 0.25 * h_try
                     if h < 1e-14 * max(1.0, t):
@@ -366,9 +409,21 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 finite = math.isfinite(y1[0] + y1[1] + y1[2] + y1[3])
                 status = ST_GAS_STATE if finite else ST_NON_FINITE
                 break
-            evaluate(t + h_try, y1, p, stage, mode, f1, aux)
-            nfev += 1
-            event_functions(t + h_try, y1, p, stage, aux, g1)
+            if method == METHOD_DOPRI5:
+                # first same as last: its 7th stage was f (and aux) at y1
+                f1[:] = K[6]
+            else:
+                evaluate(t + h_try, y1, p, stage, mode, f1, aux, paper)
+                nfev += 1
+            event_functions(t + h_try, y1, p, stage, aux, g1, paper)
+            if auto and method == METHOD_DOPRI5:
+                if dopri5_stiffness(K, h_try, p, state_count(p, paper)) > STIFF_RATIO:
+                    n_stiff += 1
+                    n_calm = 0
+                else:
+                    n_calm += 1
+                    if n_calm >= 6:
+                        n_stiff = 0
 
             # the events that fire in this step: g falls from > 0 to <= 0;
             # breakaway also from exactly 0 (a frictionless level shuttle
@@ -382,7 +437,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                     if method == METHOD_RODAS4:
                         s_guess[n_found] = _dense_guess(
                             i, t, y, y1, h_try, g0[i], g1[i], p, stage, mode, K, K[6], K[7],
-                            aux, g1.copy(),
+                            aux, g1.copy(), paper,
                         )
                         nfev += 20
                     n_found += 1
@@ -390,14 +445,14 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
             for k in range(n_found):
                 i = ev_found[k]
                 s, trials = _locate(method, i, t, y, f0, h_try, g0[i], g1[i], s_guess[k],
-                                    p, stage, mode, K, J, LU, aux, rtol, atol)
+                                    p, stage, mode, K, J, LU, aux, rtol, atol, paper)
                 nfev += trials * (step_evals + 1)
                 if s < s_ev or ev < 0:
                     ev = i
                     s_ev = s
             if ev >= 0 and s_ev < h_try:
                 _take_step(method, t, y, f0, s_ev, p, stage, mode, K, J, LU, y1, aux, rtol,
-                           atol)
+                           atol, paper)
                 nfev += step_evals
                 h_try = s_ev
             t = t + h_try
@@ -405,7 +460,15 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
             n_acc += 1
             need_jac = True
             if method != METHOD_RK4 and ev < 0:
-                h = h_try * min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** (-1.0 / order)))
+                # no growth right after a rejection (Hairer & Wanner's facmax = 1):
+                # the error constant is changing there, and growing at once
+                # was rejected again, ~1,000-fold, on the approach to a kink
+                grow = 1.0 if rejected else 5.0
+                h = h_try * min(grow, max(0.2, 0.9 * max(err, 1e-10) ** (-1.0 / order)))
+            rejected = False
+            if auto and n_stiff >= STIFF_STEPS and method == METHOD_DOPRI5:
+                method = METHOD_RODAS4  # stiff from here on (auto)
+                step_evals, order = _method_constants(method)
             if record:
                 T_out[n_out] = t
                 Y_out[n_out] = y
@@ -415,8 +478,8 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
 
         if ev >= 0:
             # state transition at the event (model.md sections 1 and 6)
-            evaluate(t, y, p, stage, mode, f1, aux)
-            _accumulate(acc, y, aux, stage, p)
+            evaluate(t, y, p, stage, mode, f1, aux, paper)
+            _accumulate(acc, y, aux, stage, p, paper)
             before = mode
             if ev == EV_BREAKAWAY:
                 stage = P.STAGE_SLIDING
@@ -469,12 +532,12 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
             f0[:] = f1
             g0[:] = g1
         else:
-            evaluate(t, y, p, stage, mode, f0, aux)
+            evaluate(t, y, p, stage, mode, f0, aux, paper)
             nfev += 1
-            event_functions(t, y, p, stage, aux, g0)
+            event_functions(t, y, p, stage, aux, g0, paper)
             g0[ev] = 0.0  # handled: re-armed once its function is positive again
         if stage != P.STAGE_SEPARATED:
-            _accumulate(acc, y, aux, stage, p)
+            _accumulate(acc, y, aux, stage, p, paper)
         if status < 0:
             # a contact that went negative without a located crossing (it
             # started the step at round-off below zero): choose the mode anew
@@ -491,8 +554,8 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                     if record:
                         n_ev = _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, EV_MODE_RESELECT,
                                           t, y, mode)
-                evaluate(t, y, p, stage, mode, f0, aux)
-                event_functions(t, y, p, stage, aux, g0)
+                evaluate(t, y, p, stage, mode, f0, aux, paper)
+                event_functions(t, y, p, stage, aux, g0, paper)
                 need_jac = True
     if not record:
         T_out[0] = t
@@ -517,22 +580,22 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
 
 
 @njit(cache=True)
-def auxiliary_series(p, T_out, Y_out, stage_out, mode_out):
+def auxiliary_series(p, T_out, Y_out, stage_out, mode_out, paper=None):
     """Auxiliary outputs (params.AX_*) at every stored point, from the same
     :func:`evaluate` the integrators use."""
     m = T_out.shape[0]
     aux = np.empty((m, P.N_AUX))
     dy = np.empty(P.N_STATES)
     for j in range(m):
-        evaluate(T_out[j], Y_out[j], p, stage_out[j], mode_out[j], dy, aux[j])
+        evaluate(T_out[j], Y_out[j], p, stage_out[j], mode_out[j], dy, aux[j], paper)
     return aux
 
 
 @njit(cache=True)
-def energy_series(p, Y_out):
+def energy_series(p, Y_out, paper=None):
     """Total energy E(t) of model.md section 8 at every stored point [J]."""
     m = Y_out.shape[0]
     E = np.empty(m)
     for j in range(m):
-        E[j] = total_energy(Y_out[j], p)
+        E[j] = total_energy(Y_out[j], p, paper)
     return E

@@ -3,11 +3,11 @@ audit's acceptance limit (model.md section 8)."""
 
 from __future__ import annotations
 
-from .integrators import METHOD_DOPRI5, METHOD_RK4, METHOD_RODAS4
+from .integrators import METHOD_AUTO, METHOD_DOPRI5, METHOD_RK4, METHOD_RODAS4
 
 STAGE_NAMES = ("held", "sliding", "separated")
-METHODS = {"rodas4": METHOD_RODAS4, "adaptive": METHOD_RODAS4, "dopri5": METHOD_DOPRI5,
-           "rk4": METHOD_RK4}
+METHODS = {"auto": METHOD_AUTO, "adaptive": METHOD_AUTO, "rodas4": METHOD_RODAS4,
+           "dopri5": METHOD_DOPRI5, "rk4": METHOD_RK4}
 
 
 def audit_limit(solver) -> float:

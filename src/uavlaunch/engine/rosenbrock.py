@@ -23,6 +23,7 @@ from numba import njit
 from ..physics import params as P
 from ..physics.dynamics import evaluate
 from ..physics.valve import valve_moving
+from ..physics.variant import on
 from .error_control import error_norm, nominal_size, state_count
 
 GAMMA = 0.25
@@ -66,10 +67,10 @@ N_WORK = 14
 
 
 @njit(cache=True)
-def dynamic_size(p):
+def dynamic_size(p, paper=None):
     """Number of states that feed back into f: the paper's six, + 2 for the
     rod side, + 2 for the elastic cable's piston (see dynamic_state)."""
-    return 6 + (2 if p[P.ROD_SIDE] != 0.0 else 0) + (2 if p[P.ELASTIC] != 0.0 else 0)
+    return 6 + (2 if on(paper, p, P.ROD_SIDE) else 0) + (2 if on(paper, p, P.ELASTIC) else 0)
 
 
 @njit(cache=True)
@@ -97,27 +98,27 @@ def is_dynamic(p, i):
 
 
 @njit(cache=True)
-def jacobian(t, y, f0, p, stage, mode, J, K, aux):
+def jacobian(t, y, f0, p, stage, mode, J, K, aux, paper=None):
     """Forward-difference Jacobian J[:, s] = df/dy_s for every state s that
     feeds back into f (the other columns stay zero) and, while the valve is
     opening or closing, K[_DFDT] = df/dt (zero otherwise)."""
-    n = state_count(p)
+    n = state_count(p, paper)
     ys = K[_YS]
     fs = K[_FS]
     for i in range(n):
         ys[i] = y[i]
-    for j in range(dynamic_size(p)):
+    for j in range(dynamic_size(p, paper)):
         s = dynamic_state(p, j)
         delta = _EPS_SQRT * max(abs(y[s]), nominal_size(p, s))
         ys[s] = y[s] + delta
-        evaluate(t, ys, p, stage, mode, fs, aux)
+        evaluate(t, ys, p, stage, mode, fs, aux, paper)
         for i in range(n):
             J[i, s] = (fs[i] - f0[i]) / delta
         ys[s] = y[s]
     dfdt = K[_DFDT]
-    if valve_moving(t, p):
+    if valve_moving(t, p, paper):
         delta = _EPS_SQRT * max(t, 1e-6)
-        evaluate(t + delta, y, p, stage, mode, fs, aux)
+        evaluate(t + delta, y, p, stage, mode, fs, aux, paper)
         for i in range(n):
             dfdt[i] = (fs[i] - f0[i]) / delta
     else:
@@ -218,13 +219,13 @@ def _solve(LU, J, fac, K, b, x, p, n, nd):
 
 
 @njit(cache=True)
-def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
+def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol, paper=None):
     """One Rodas4 step of size h from (t, y) with f0 = f(t, y) and J, df/dt
     from :func:`jacobian` at (t, y). Writes y1 and the dense-output rows;
     returns the scaled error norm (inf if the matrix is singular)."""
-    n = state_count(p)
+    n = state_count(p, paper)
     fac = 1.0 / (GAMMA * h)
-    nd = dynamic_size(p)
+    nd = dynamic_size(p, paper)
     if not _factor(J, fac, LU, K, p, nd):
         return np.inf
     ys, fs, rhs, dfdt = K[_YS], K[_FS], K[_RHS], K[_DFDT]
@@ -237,35 +238,35 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
     # stage 2
     for i in range(n):
         ys[i] = y[i] + A21 * k1[i]
-    evaluate(t + C2 * h, ys, p, stage, mode, fs, aux)
+    evaluate(t + C2 * h, ys, p, stage, mode, fs, aux, paper)
     for i in range(n):
         rhs[i] = fs[i] + h * D2 * dfdt[i] + ih * C21 * k1[i]
     _solve(LU, J, fac, K, rhs, k2, p, n, nd)
     # stage 3
     for i in range(n):
         ys[i] = y[i] + A31 * k1[i] + A32 * k2[i]
-    evaluate(t + C3 * h, ys, p, stage, mode, fs, aux)
+    evaluate(t + C3 * h, ys, p, stage, mode, fs, aux, paper)
     for i in range(n):
         rhs[i] = fs[i] + h * D3 * dfdt[i] + ih * (C31 * k1[i] + C32 * k2[i])
     _solve(LU, J, fac, K, rhs, k3, p, n, nd)
     # stage 4
     for i in range(n):
         ys[i] = y[i] + A41 * k1[i] + A42 * k2[i] + A43 * k3[i]
-    evaluate(t + C4 * h, ys, p, stage, mode, fs, aux)
+    evaluate(t + C4 * h, ys, p, stage, mode, fs, aux, paper)
     for i in range(n):
         rhs[i] = fs[i] + h * D4 * dfdt[i] + ih * (C41 * k1[i] + C42 * k2[i] + C43 * k3[i])
     _solve(LU, J, fac, K, rhs, k4, p, n, nd)
     # stage 5
     for i in range(n):
         ys[i] = y[i] + A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]
-    evaluate(t + h, ys, p, stage, mode, fs, aux)
+    evaluate(t + h, ys, p, stage, mode, fs, aux, paper)
     for i in range(n):
         rhs[i] = fs[i] + ih * (C51 * k1[i] + C52 * k2[i] + C53 * k3[i] + C54 * k4[i])
     _solve(LU, J, fac, K, rhs, k5, p, n, nd)
     # embedded solution, then stage 6 gives the solution and the error
     for i in range(n):
         ys[i] += k5[i]
-    evaluate(t + h, ys, p, stage, mode, fs, aux)
+    evaluate(t + h, ys, p, stage, mode, fs, aux, paper)
     for i in range(n):
         rhs[i] = fs[i] + ih * (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i]
                                + C65 * k5[i])
@@ -274,7 +275,7 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol):
         y1[i] = ys[i] + k6[i]
         K[_CONT2, i] = D21 * k1[i] + D22 * k2[i] + D23 * k3[i] + D24 * k4[i] + D25 * k5[i]
         K[_CONT3, i] = D31 * k1[i] + D32 * k2[i] + D33 * k3[i] + D34 * k4[i] + D35 * k5[i]
-    return error_norm(k6, y, y1, p, rtol, atol, n)
+    return error_norm(k6, y, y1, p, rtol, atol, n, paper)
 
 
 @njit(cache=True)

@@ -1,11 +1,13 @@
 """Explicit one-step methods (model.md section 7): classical RK4 (the
 paper's method) and Dormand-Prince 5(4) with an embedded error estimate."""
 
+import math
+
 import numpy as np
 from numba import njit
 
 from ..physics.dynamics import evaluate
-from .error_control import error_norm, state_count
+from .error_control import error_norm, nominal_size, state_count
 
 # Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett & Wanner,
 # Solving ODEs I, table 5.2)
@@ -28,28 +30,28 @@ _E = np.array(
 
 
 @njit(cache=True)
-def rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux):
+def rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux, paper=None):
     """Classical RK4 step of size h from (t, y), f0 = f(t, y); writes y1."""
-    n = state_count(p)
+    n = state_count(p, paper)
     ytmp = K[7]
     for i in range(n):
         ytmp[i] = y[i] + 0.5 * h * f0[i]
-    evaluate(t + 0.5 * h, ytmp, p, stage, mode, K[1], aux)
+    evaluate(t + 0.5 * h, ytmp, p, stage, mode, K[1], aux, paper)
     for i in range(n):
         ytmp[i] = y[i] + 0.5 * h * K[1, i]
-    evaluate(t + 0.5 * h, ytmp, p, stage, mode, K[2], aux)
+    evaluate(t + 0.5 * h, ytmp, p, stage, mode, K[2], aux, paper)
     for i in range(n):
         ytmp[i] = y[i] + h * K[2, i]
-    evaluate(t + h, ytmp, p, stage, mode, K[3], aux)
+    evaluate(t + h, ytmp, p, stage, mode, K[3], aux, paper)
     for i in range(n):
         y1[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
 
 
 @njit(cache=True)
-def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol):
+def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol, paper=None):
     """Dormand-Prince 5(4) step; writes the 5th-order y1 and returns the
     scaled error norm. K is a work array of at least (9, N_STATES)."""
-    n = state_count(p)
+    n = state_count(p, paper)
     ytmp = K[7]
     for i in range(n):
         K[0, i] = f0[i]
@@ -59,7 +61,7 @@ def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol):
             for j in range(s):
                 acc += _A[s, j] * K[j, i]
             ytmp[i] = y[i] + h * acc
-        evaluate(t + _C[s] * h, ytmp, p, stage, mode, K[s], aux)
+        evaluate(t + _C[s] * h, ytmp, p, stage, mode, K[s], aux, paper)
     err = K[8]
     for i in range(n):
         y1[i] = ytmp[i]  # stage 7 was evaluated at the 5th-order solution (FSAL)
@@ -67,4 +69,23 @@ def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol):
         for j in range(7):
             acc += _E[j] * K[j, i]
         err[i] = h * acc
-    return error_norm(err, y, y1, p, rtol, atol, n)
+    return error_norm(err, y, y1, p, rtol, atol, n, paper)
+
+
+@njit(cache=True)
+def dopri5_stiffness(K, h, p, n):
+    """h |lambda| of the last DOPRI5 step (Hairer, Norsett & Wanner, Solving
+    ODEs I, section IV.2 / their code DOPRI5): the ratio of the change of f
+    to the change of y between stages 6 and 7 (both at t + h), on the states
+    scaled by their nominal sizes. Above about 3.25 the step is held back by
+    stability, not accuracy: the problem is stiff there."""
+    num = 0.0
+    den = 0.0
+    for i in range(n):
+        dy = 0.0
+        for j in range(6):
+            dy += (_A[6, j] - _A[5, j]) * K[j, i]
+        sc = nominal_size(p, i)
+        num += ((K[6, i] - K[5, i]) / sc) ** 2
+        den += (h * dy / sc) ** 2
+    return h * math.sqrt(num / den) if den > 0.0 else 0.0

@@ -7,16 +7,19 @@ call it, so no equation exists twice.
 """
 
 
+import math
+
 from numba import njit
 
 from . import params as P
 from .contact import select_mode_ext, solve_contact_ext
-from .gas import R_LAMINAR, critical_ratio, nozzle_flow
+from .gas import R_LAMINAR, nozzle_flow
 from .heat import wall_heat_flow
 from .pneumatics import cylinder_pressure_rate, gas_temperature, internal_energy, tank_pressure_rate
 from .seals import seal_force, seal_force_magnitude
 from .transmission import cable_geometry, travel_at_payout
 from .valve import valve_flow
+from .variant import on, param
 
 # events (model.md section 7): index into the event-function vector
 EV_VALVE_OPEN = 0
@@ -101,19 +104,19 @@ def mode_at(p, current, mu, aux):
 
 
 @njit(cache=True)
-def cable_state(x, p):
+def cable_state(x, p, paper=None):
     """(cos beta, sin beta, d cos(beta)/dx, drawn cable length s) at travel x."""
-    return cable_geometry(x, p[P.COS_BETA], p[P.SIN_BETA], p[P.CABLE_GEOM] != 0.0,
+    return cable_geometry(x, p[P.COS_BETA], p[P.SIN_BETA], on(paper, p, P.CABLE_GEOM),
                           p[P.D_PULLEY], p[P.H_PULLEY], p[P.L_CABLE0])
 
 
 @njit(cache=True)
-def piston_travel(y, p):
+def piston_travel(y, p, paper=None):
     """Piston position x_p [m]: its own state with an elastic cable, else
     the drawn cable length / ratio (rigid cable, section 5)."""
-    if p[P.ELASTIC] != 0.0:
+    if on(paper, p, P.ELASTIC):
         return y[P.S_XP]
-    return cable_state(y[P.S_X], p)[3] / p[P.RATIO]
+    return cable_state(y[P.S_X], p, paper)[3] / p[P.RATIO]
 
 
 @njit(cache=True)
@@ -161,13 +164,13 @@ def rod_volume(x_p, p):
 
 
 @njit(cache=True)
-def aero_forces(v, p):
+def aero_forces(v, p, paper=None):
     """(thrust - drag, lift, drag, thrust, airspeed) on the payload [N, m/s]
     (section 11.6): airspeed V = v + headwind (along the rail), drag
     D = 1/2 rho C_D A V|V| (it pushes forward in a tailwind), lift
     L = 1/2 rho C_L A V^2 in forward flow (none while the air comes from
     behind), thrust T_e = max(0, T_0 + (dT/dV) V)."""
-    if p[P.AERO] == 0.0:
+    if not on(paper, p, P.AERO):
         return 0.0, 0.0, 0.0, 0.0, v
     V = v + p[P.V_WIND]
     D = p[P.CDA] * V * abs(V)
@@ -177,13 +180,14 @@ def aero_forces(v, p):
 
 
 @njit(cache=True)
-def evaluate(t, y, p, stage, mode, dy, aux):
+def evaluate(t, y, p, stage, mode, dy, aux, paper=None):
     """Fill dy (state derivative) and aux (auxiliary outputs, params.AX_*).
 
     The paper model (sections 2-8) and, each behind its own switch, the
     options of section 11: valve timing, wall heat, piston inertia and
     seals, rod-side chamber, transmission inertia, elastic cable, cable
-    angle from the pulley position, aerodynamics and thrust.
+    angle from the pulley position, aerodynamics and thrust. With
+    ``paper`` = PAPER they are compiled out (physics/variant.py).
     """
     k = p[P.K]
     R = p[P.R]
@@ -196,10 +200,11 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     P_c = y[P.S_PC]
     x = y[P.S_X]
     v = y[P.S_V]
-    elastic = p[P.ELASTIC] != 0.0
-    rod_side = p[P.ROD_SIDE] != 0.0
+    elastic = on(paper, p, P.ELASTIC)
+    rod_side = on(paper, p, P.ROD_SIDE)
+    heat = on(paper, p, P.HEAT)
     sliding = stage == P.STAGE_SLIDING
-    cb, sb, dcb, s = cable_state(x, p)
+    cb, sb, dcb, s = cable_state(x, p, paper)
 
     # piston position and speed (sections 5, 11.5)
     if elastic:
@@ -213,11 +218,11 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     V_c = p[P.V_0] + A_p * x_p
     T_t = gas_temperature(P_t, V_t, y[P.S_MT], R)
     T_c = gas_temperature(P_c, V_c, y[P.S_MC], R)
-    mdot, choked, v_jet, frac = valve_flow(t, p, P_t, T_t, P_c, T_c)
+    mdot, choked, v_jet, frac = valve_flow(t, p, P_t, T_t, P_c, T_c, paper)
     T_u = T_t if mdot >= 0.0 else T_c
     Q_t = 0.0
     Q_c = 0.0
-    if p[P.HEAT] != 0.0:
+    if heat:
         cp = k * R / (k - 1.0)
         Q_t = wall_heat_flow(p[P.HEAT], p[P.H_TANK], p[P.A_TANK], T_t, p[P.T_WALL], P_t, R, cp,
                              p[P.G])
@@ -261,11 +266,11 @@ def evaluate(t, y, p, stage, mode, dy, aux):
         F_p = (P_c - P_atm) * A_p + F_jet
 
     # aerodynamics and thrust on the payload (section 11.6)
-    fx, fy, drag, thrust, airspeed = aero_forces(v, p)
+    fx, fy, drag, thrust, airspeed = aero_forces(v, p, paper)
     mz = p[P.Y_AERO] * fx - p[P.X_AERO] * fy
 
     # cable tension T = T0 - m_t a (sections 5, 11.4, 11.5)
-    piston_on = p[P.PISTON] != 0.0
+    piston_on = on(paper, p, P.PISTON)
     m_p = p[P.M_PISTON]
     stretch = 0.0
     d_stretch = 0.0
@@ -289,7 +294,7 @@ def evaluate(t, y, p, stage, mode, dy, aux):
         elif x_p >= p[P.STROKE] and v_p >= 0.0 and a_p > 0.0:
             a_p = 0.0  # resting at the end of stroke
     else:
-        m_e = p[P.M_CABLE_EQ] + (eta * m_p / (n * n) if piston_on else 0.0)
+        m_e = param(paper, p, P.M_CABLE_EQ, 0.0) + (eta * m_p / (n * n) if piston_on else 0.0)
         if piston_on:
             if sliding:  # the piston moves forward (v_p >= 0): the full Stribeck force
                 F_seal = seal_force_magnitude(v_p, p[P.F_COULOMB], p[P.F_STATIC],
@@ -328,7 +333,7 @@ def evaluate(t, y, p, stage, mode, dy, aux):
     dy[P.S_PT] = tank_pressure_rate(mdot, T_u, V_t, k, R)
     dy[P.S_MC] = mdot
     dy[P.S_PC] = cylinder_pressure_rate(mdot, T_u, P_c, V_c, A_p, v_p, k, R)
-    if p[P.HEAT] != 0.0:  # wall heat, dU = V dP / (k - 1) at fixed volume (11.3)
+    if heat:  # wall heat, dU = V dP / (k - 1) at fixed volume (11.3)
         dy[P.S_PT] += (k - 1.0) * Q_t / V_t
         dy[P.S_PC] += (k - 1.0) * Q_c / V_c
     dy[P.S_X] = dx
@@ -390,11 +395,12 @@ def evaluate(t, y, p, stage, mode, dy, aux):
 
 
 @njit(cache=True)
-def travel_limits(p):
+def travel_limits(p, paper=None):
     """(shuttle travel at the piston's end of stroke, travel at the rail end) [m]:
     with a rigid cable the shuttle is there when the piston reaches its stroke;
     an elastic cable's piston stops there first (EV_PISTON_END)."""
-    x_stroke = travel_at_payout(p[P.STROKE] * p[P.RATIO], p[P.COS_BETA], p[P.CABLE_GEOM] != 0.0,
+    x_stroke = travel_at_payout(p[P.STROKE] * p[P.RATIO], p[P.COS_BETA],
+                                on(paper, p, P.CABLE_GEOM),
                                 p[P.D_PULLEY], p[P.H_PULLEY], p[P.L_CABLE0])
     return x_stroke, p[P.X_RAIL]
 
@@ -403,7 +409,7 @@ def travel_limits(p):
 def flow_boundary(p, j):
     """Pressure ratio P_c / P_t of flow-regime boundary j (see EV_FLOW_REGIME)."""
     if j == 0:
-        return critical_ratio(p[P.K]) if p[P.VALVE_KIND] == 0.0 else p[P.B_VALVE]
+        return p[P.B_CRIT] if p[P.VALVE_KIND] == 0.0 else p[P.B_VALVE]
     if j == 1:
         return R_LAMINAR
     if j == 2:
@@ -412,21 +418,22 @@ def flow_boundary(p, j):
 
 
 @njit(cache=True)
-def event_functions(t, y, p, stage, aux, g):
+def event_functions(t, y, p, stage, aux, g, paper=None):
     """Event functions of model.md section 7; each event fires when its
     function falls from > 0 to <= 0. Inactive events hold 1.0."""
     for i in range(N_EVENTS):
         g[i] = 1.0
     # valve schedule (sections 2, 11.2): the kinks of the opening fraction
-    t_start = p[P.T_DELAY]
+    t_start = param(paper, p, P.T_DELAY, 0.0)
     if t_start > 0.0:
         g[EV_VALVE_START] = t_start - t
     if p[P.T_OPEN] > 0.0:
         g[EV_VALVE_OPEN] = t_start + p[P.T_OPEN] - t
-    if p[P.T_CLOSE] > 0.0:
-        g[EV_VALVE_CLOSE] = p[P.T_CLOSE] - t
+    t_close = param(paper, p, P.T_CLOSE, math.inf)
+    if t_close > 0.0:
+        g[EV_VALVE_CLOSE] = t_close - t
         if p[P.T_CLOSING] > 0.0:
-            g[EV_VALVE_SHUT] = p[P.T_CLOSE] + p[P.T_CLOSING] - t
+            g[EV_VALVE_SHUT] = t_close + p[P.T_CLOSING] - t
     g[EV_CONTACT_A] = aux[P.AX_N1]
     g[EV_CONTACT_B] = aux[P.AX_N2]
     q = y[P.S_PC] / y[P.S_PT]
@@ -434,7 +441,7 @@ def event_functions(t, y, p, stage, aux, g):
         d = q - flow_boundary(p, j)
         g[EV_FLOW_REGIME + 2 * j] = d
         g[EV_FLOW_REGIME + 2 * j + 1] = -d
-    if p[P.ELASTIC] != 0.0:
+    if on(paper, p, P.ELASTIC):
         if aux[P.AX_STRETCH] > 1e-9 * p[P.SCALE_X]:  # (not on round-off stretch)
             g[EV_SLACK] = aux[P.AX_PULL_RAW]  # the tension reaches zero
         g[EV_TAUT] = -aux[P.AX_STRETCH]   # stretched again
@@ -444,12 +451,12 @@ def event_functions(t, y, p, stage, aux, g):
             g[EV_PISTON_END] = p[P.STROKE] - y[P.S_XP]  # it reaches its end of stroke
     elif stage == P.STAGE_SLIDING:
         g[EV_SLACK] = aux[P.AX_TCABLE]  # a rigid cable would have to push
-    if p[P.ROD_SIDE] != 0.0 and p[P.X_CUSHION] > 0.0:
+    if on(paper, p, P.ROD_SIDE) and p[P.X_CUSHION] > 0.0:
         g[EV_CUSHION] = p[P.X_CUSHION] - aux[P.AX_XP]
     if stage == P.STAGE_HELD:
         g[EV_BREAKAWAY] = -aux[P.AX_ASTATIC]
     elif stage == P.STAGE_SLIDING:
-        x_stroke, x_rail = travel_limits(p)
+        x_stroke, x_rail = travel_limits(p, paper)
         g[EV_STICK] = y[P.S_V]
         g[EV_DECELERATION] = aux[P.AX_A] - aux[P.AX_AFREE]
         # the shuttle reaches its brake at the stroke-end travel; with an
@@ -506,28 +513,28 @@ N_ENERGY = 19
 
 
 @njit(cache=True)
-def energy_lines(y, p):
+def energy_lines(y, p, paper=None):
     """The energy-audit lines at state y [J], as a tuple in E_* order."""
     k = p[P.K]
     x = y[P.S_X]
     v = y[P.S_V]
     n = p[P.RATIO]
-    x_p = piston_travel(y, p)
+    x_p = piston_travel(y, p, paper)
     V_c = p[P.V_0] + p[P.A_P] * x_p
     M = p[P.MASS]
     m_p = p[P.M_PISTON]
-    rod_gas = internal_energy(y[P.S_PR], rod_volume(x_p, p), k) if p[P.ROD_SIDE] else 0.0
+    rod_gas = internal_energy(y[P.S_PR], rod_volume(x_p, p), k) if on(paper, p, P.ROD_SIDE) else 0.0
     spring = 0.0
-    if p[P.ELASTIC] != 0.0:
+    if on(paper, p, P.ELASTIC):
         v_p = y[P.S_VP]
         kinetic_tr = 0.5 * piston_body_mass(p) * v_p * v_p
         stretch = cable_stretch(y, p)
         if stretch > 0.0:
             spring = 0.5 * p[P.K_CABLE] * stretch * stretch
     else:
-        v_c = v * cable_state(x, p)[0]  # cable speed
-        m_pist = m_p if p[P.PISTON] != 0.0 else 0.0
-        kinetic_tr = 0.5 * (m_pist / (n * n) + p[P.M_CABLE_EQ]) * v_c * v_c
+        v_c = v * cable_state(x, p, paper)[0]  # cable speed
+        m_pist = m_p if on(paper, p, P.PISTON) else 0.0
+        kinetic_tr = 0.5 * (m_pist / (n * n) + param(paper, p, P.M_CABLE_EQ, 0.0)) * v_c * v_c
     return (
         internal_energy(y[P.S_PT], p[P.V_T], k),               # E_TANK_GAS
         internal_energy(y[P.S_PC], V_c - p[P.V_HOSE], k),      # E_CYLINDER_GAS
@@ -552,19 +559,19 @@ def energy_lines(y, p):
 
 
 @njit(cache=True)
-def energy_terms(y, p, e):
+def energy_terms(y, p, e, paper=None):
     """Fill e (length N_ENERGY) with the energy-audit lines at state y [J]."""
-    lines = energy_lines(y, p)
+    lines = energy_lines(y, p, paper)
     for i in range(N_ENERGY):
         e[i] = lines[i]
 
 
 @njit(cache=True)
-def total_energy(y, p):
+def total_energy(y, p, paper=None):
     """E of model.md sections 8 and 11: the sum of the energy-audit lines of
     :func:`energy_lines` [J]. It is constant along every exact solution."""
     total = 0.0
-    for value in energy_lines(y, p):
+    for value in energy_lines(y, p, paper):
         total += value
     return total
 

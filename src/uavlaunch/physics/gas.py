@@ -58,13 +58,15 @@ def nozzle_flow(S, p_u, T_u, p_d, inv_k, B, c_choked, c_sub, c_tail):
     r > R_LAMINAR:   linear in (1 - r) to zero at r = 1, continuous at R_LAMINAR
 
     with r = p_d / p_u <= 1 and the constants of :func:`nozzle_constants`.
-    Returns (mdot [kg/s], choked, r^(1/k)).
+    Returns (mdot [kg/s], choked, r^(1/k)); r^(1/k) is 1.0 when choked,
+    where neither the flow nor the jet speed needs it (a power saved on the
+    hot path).
     """
     r = p_d / p_u
-    r1k = r**inv_k
     root_T = math.sqrt(T_u)
     if r <= B:
-        return S * p_u * c_choked / root_T, True, r1k
+        return S * p_u * c_choked / root_T, True, 1.0
+    r1k = r**inv_k
     if r > R_LAMINAR:
         return S * p_u * c_tail * (1.0 - r) / root_T, False, r1k
     return S * p_u * c_sub * math.sqrt(r1k * r1k - r * r1k) / root_T, False, r1k
@@ -91,7 +93,8 @@ def iso6358_factor(r, b, m):
         return 1.0
     if r > R_LAMINAR:
         return iso6358_factor(R_LAMINAR, b, m) * (1.0 - r) / (1.0 - R_LAMINAR)
-    return (1.0 - ((r - b) / (1.0 - b)) ** 2) ** m
+    base = 1.0 - ((r - b) / (1.0 - b)) ** 2
+    return math.sqrt(base) if m == 0.5 else base**m  # m = 0.5 is the usual index
 
 
 @njit(cache=True)

@@ -4,10 +4,13 @@ Flow runs from the higher to the lower pressure with upstream stagnation
 properties, so reverse flow is handled; the flow area follows the opening law.
 """
 
+import math
+
 from numba import njit
 
 from . import params as P
 from .gas import iso6358_mass_flow, jet_speed_from, nozzle_flow
+from .variant import param
 
 
 @njit(cache=True)
@@ -24,43 +27,44 @@ def _ramp(s, law):
 
 
 @njit(cache=True)
-def opening_fraction(t, p):
+def opening_fraction(t, p, paper=None):
     """Fraction of the full flow area open at time t [-] (model.md sections 2
     and 11.2): it starts to open after the delay, opens over the opening
     time by the opening law (instantly when that is 0) and, once the closing
     command time is passed (if it is > 0), closes by the same law over the
-    closing time."""
-    law = p[P.VALVE_LAW]
+    closing time. (``paper``: see physics/variant.py.)"""
+    law = param(paper, p, P.VALVE_LAW, 0.0)
     t_open = p[P.T_OPEN]
-    s = t - p[P.T_DELAY]
+    s = t - param(paper, p, P.T_DELAY, 0.0)
     if t_open > 0.0:
         frac = _ramp(s / t_open, law)
     else:
         frac = 1.0 if s >= 0.0 else 0.0
-    s = t - p[P.T_CLOSE]
-    if p[P.T_CLOSE] > 0.0 and s >= 0.0:  # T_CLOSE <= 0 or inf: never closes
+    t_close_at = param(paper, p, P.T_CLOSE, math.inf)
+    s = t - t_close_at
+    if t_close_at > 0.0 and s >= 0.0:  # T_CLOSE <= 0 or inf: never closes
         t_close = p[P.T_CLOSING]
         frac *= 1.0 - (_ramp(s / t_close, law) if t_close > 0.0 else 1.0)
     return frac
 
 
 @njit(cache=True)
-def valve_moving(t, p):
+def valve_moving(t, p, paper=None):
     """True while the opening fraction changes with time (opening or closing)."""
-    t0 = p[P.T_DELAY]
+    t0 = param(paper, p, P.T_DELAY, 0.0)
     if t0 <= t < t0 + p[P.T_OPEN]:
         return True
-    t1 = p[P.T_CLOSE]
+    t1 = param(paper, p, P.T_CLOSE, math.inf)
     return 0.0 < t1 <= t < t1 + p[P.T_CLOSING]
 
 
 @njit(cache=True)
-def valve_flow(t, p, P_t, T_t, P_c, T_c):
+def valve_flow(t, p, P_t, T_t, P_c, T_c, paper=None):
     """Signed valve mass flow, + from tank to cylinder [kg/s].
 
     Returns (mdot, choked, jet speed [m/s], opening fraction).
     """
-    frac = opening_fraction(t, p)
+    frac = opening_fraction(t, p, paper)
     if P_t >= P_c:
         p_u, T_u, p_d, sign = P_t, T_t, P_c, 1.0
     else:
