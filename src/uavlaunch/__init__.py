@@ -12,9 +12,30 @@ layer imports only the layers before it.
 __version__ = "0.1.0"
 
 from . import startup  # noqa: E402, F401  (numba cache location, before numba compiles)
-from .config import ConfigError, Launcher, load_config  # noqa: E402
-from .results.saved import load_result  # noqa: E402
-from .simulation import SimulationError, simulate  # noqa: E402
 
 __all__ = ["ConfigError", "Launcher", "SimulationError", "load_config", "load_result",
            "simulate", "__version__"]
+
+# The public names are imported on first use (PEP 562), so that a command
+# that needs only the configuration (or neither pandas nor the compiled core)
+# does not pay for them at start-up.
+_LAZY = {
+    "ConfigError": "config", "Launcher": "config", "load_config": "config",
+    "load_result": "results.saved",
+    "SimulationError": "simulation", "simulate": "simulation",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'uavlaunch' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

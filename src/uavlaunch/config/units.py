@@ -7,7 +7,11 @@ or ``"1.2 dm^3/(s*bar)"``. :func:`parse_quantity` turns either into a float in
 the requested unit; everything inside the simulator is SI.
 
 Units are understood by `pint`; its registry is created on first use because
-building it takes a noticeable fraction of a second.
+building it takes a noticeable fraction of a second. The usual units (``bar``,
+``mm``, ``L``, ``degC``, ``dm^3/(s*bar)``...) need no registry at all: their
+conversion factors, taken from pint, are in :mod:`uavlaunch.config.unit_table`
+(``tools/make_unit_table.py``), applied with pint's own arithmetic, so the
+result is the same to the bit; anything else, and every error, goes to pint.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ import re
 from typing import Any
 
 from .errors import shorten
+from .unit_table import FACTORS
 
 # What each target unit measures, for error messages: "expected <this>".
 _EXPECTED = {
@@ -230,6 +235,12 @@ def _checked_unit(text: str, unit: str, value: Any, field: str) -> str:
 
 
 def _convert(number: float, source_unit: str, unit: str, value: Any, field: str) -> float:
+    known = FACTORS.get((source_unit, unit))
+    if known is not None:  # a usual unit: pint's own factor, without building its registry
+        if len(known) == 1:
+            return _tidy(float(number * known[0]))
+        scale, offset, factor = known
+        return _tidy(float((number * scale + offset) * factor))
     import pint
 
     ureg = registry()

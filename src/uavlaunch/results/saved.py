@@ -8,12 +8,13 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from ..config import Launcher, launcher_from_dict
 from .launch import Summary
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 class ResultFileError(ValueError):
@@ -65,6 +66,8 @@ def load_result(path: str | Path) -> SavedResult:
     elif ext in (".parquet", ".pq"):
         meta, df = _read_parquet(path)
     elif ext == ".json":
+        import pandas as pd
+
         meta = _json(path.read_text(encoding="utf-8"), path)
         df = pd.DataFrame(meta.get("timeseries") or {})
     else:
@@ -118,6 +121,8 @@ def _read_csv(path: Path) -> tuple[dict[str, Any], pd.DataFrame]:
             name, sep, value = text.partition(": ")
             if sep:
                 meta[name] = _json(value, path) if value.startswith("{") else value
+    import pandas as pd
+
     return meta, pd.read_csv(path, comment="#")
 
 
