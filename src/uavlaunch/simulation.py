@@ -32,7 +32,9 @@ from .physics.contact import MODE_NAMES
 from .physics.dynamics import GEOM_JAM, GEOM_REST, geometry_check
 from .physics.packing import pack
 from .results.launch import build_result
-from .startup import prepare
+from .startup import light_cache_loads, prepare
+
+light_cache_loads()  # before the first call of a compiled function (pack)
 
 
 class SimulationError(RuntimeError):

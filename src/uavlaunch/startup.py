@@ -155,6 +155,53 @@ def prepare(dispatcher, *args) -> float:
     return time.perf_counter() - t0
 
 
+def light_cache_loads() -> bool:
+    """Load cached machine code without first loading numba's compiler.
+
+    numba's cache refreshes the whole target context before each load: it
+    imports and installs every typing and lowering registry (its NumPy,
+    linear algebra, random, typed containers, cffi...), scipy.linalg among
+    them, which is about 0.3 s of CPU, the largest part of a warm start. A
+    function loaded from the cache needs none of it, only numba's runtime
+    (NRT) to allocate arrays; the registries are for compiling, and a
+    compile refreshes the context itself (numba's compiler does it before
+    every compile), so a cache miss later in the process still compiles as
+    before. Installed once (returns True) when numba's cache has the
+    methods this relies on; otherwise, or if a light load fails, numba's own
+    load runs. ``UAVLAUNCH_FULL_CACHE_LOAD=1`` keeps numba's own load."""
+    if _light["installed"]:
+        return True
+    if os.environ.get("UAVLAUNCH_FULL_CACHE_LOAD"):
+        return False
+    try:
+        from numba.core.caching import Cache
+        from numba.core.runtime import rtsys
+    except ImportError:
+        return False
+    full = Cache.load_overload
+    if not all(hasattr(Cache, name) for name in ("_load_overload",
+                                                  "_guard_against_spurious_io_errors")):
+        return False
+
+    def load_overload(self, sig, target_context):
+        if getattr(target_context, "_uavlaunch_full_load", False):
+            return full(self, sig, target_context)
+        try:
+            rtsys.initialize(target_context)
+            with self._guard_against_spurious_io_errors():
+                return self._load_overload(sig, target_context)
+        except Exception:  # noqa: BLE001  (whatever it is, numba's own load decides)
+            target_context._uavlaunch_full_load = True
+            return full(self, sig, target_context)
+
+    Cache.load_overload = load_overload
+    _light["installed"] = True
+    return True
+
+
+_light = {"installed": False}
+
+
 def watch_compiles() -> None:
     """Install (once) the listener for numba's compile events: the notice
     on stderr at the first compile, and the count of compile seconds. A
