@@ -4,6 +4,14 @@ of shared helpers (``common``) that the commands import.
 The console script is ``uavlaunch = uavlaunch.cli:main``.
 """
 
-from .main import app, main
+from .main import main
 
 __all__ = ["app", "main"]
+
+
+def __getattr__(name: str):
+    if name == "app":  # the whole app, its commands registered on first use
+        import importlib
+
+        return importlib.import_module(".main", __name__).app
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -48,18 +48,22 @@ from .common import (
 )
 from .report import check_report_path, report_option, write_html_report
 
-__all__ = ["EXIT_FAILURE", "EXIT_INVALID", "EXIT_SIMULATION", "SUMMARY_KEYS", "app", "main"]
+__all__ = ["EXIT_FAILURE", "EXIT_INVALID", "EXIT_SIMULATION", "SUMMARY_KEYS", "app", "main"]  # noqa: F822 (app: __getattr__)
 
 SUMMARY_KEYS = (*_SUMMARY_NUMBERS, "energy")
 """The keys that open the ``run --format json`` object, in this order."""
 
-app = typer.Typer(
+_SETTINGS = dict(
     name="uavlaunch",
     help="Simulate pneumatic UAV launchers (tank, valve, cylinder, cable, shuttle on a rail).",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+_app = typer.Typer(**_SETTINGS)
+"""The whole command line, as :data:`app` (PEP 562 ``__getattr__`` below):
+this module's commands here, the others registered from their modules on
+first use of ``app`` (:func:`_register_commands`)."""
 
 
 def summary_json(result: Any) -> dict[str, Any]:
@@ -82,7 +86,7 @@ def _version_callback(value: bool) -> None:
         raise typer.Exit()
 
 
-@app.callback()
+@_app.callback()
 def _root(
     version: Annotated[
         bool,
@@ -98,7 +102,7 @@ def _root(
     show_warnings()
 
 
-@app.command()
+@_app.command()
 def run(
     config: Annotated[
         Path,
@@ -202,8 +206,7 @@ def run(
         from ..studies.ground_tests import run_ground_test
 
         err = console(err=True)
-        busy = err.status("simulating")
-        with busy if err.is_terminal else nullcontext():
+        with err.status("simulating") if err.is_terminal else nullcontext():
             result = run_ground_test(launcher, test, t_end, step)
 
     written: list[Path] = []
@@ -265,7 +268,7 @@ def _save_plots(result: Any, directory: Path, formats: list[str], dpi: float) ->
     return [Path(p) for p in plots.save_figures(result, directory, formats, dpi)]
 
 
-@app.command()
+@_app.command()
 def init(
     path: Annotated[
         Path,
@@ -300,7 +303,7 @@ def init(
     say(f"wrote {path}")
 
 
-@app.command()
+@_app.command()
 def schema() -> None:
     """Print the JSON Schema of a launcher file."""
     with reported_errors("schema"):
@@ -309,30 +312,64 @@ def schema() -> None:
     sys.stdout.flush()
 
 
-def _register_commands() -> None:
-    """Commands that live in their own modules (design studies)."""
-    from . import app as app_command
+# A command of this module alone (``uavlaunch run ...``) is run by a Typer
+# app that holds only these commands, so that the others' modules are not
+# imported and converted to click commands at every start (the warm start-up,
+# benchmarks/startup.py); it is the same callback and the same command
+# objects, so the same options, help, errors and output.
+_OWN = typer.Typer(**_SETTINGS)
+_OWN.registered_callback = _app.registered_callback
+_OWN.registered_commands = list(_app.registered_commands)
+_OWN_NAMES = frozenset(info.name or info.callback.__name__ for info in _OWN.registered_commands)
+
+
+def _register_commands() -> typer.Typer:
+    """Commands that live in their own modules (design studies), added to
+    ``_app`` once; returns the whole app."""
+    if "app" in globals():
+        return globals()["app"]
+    import importlib
+
     from . import calibrate, compare, design, examples, operations, report, sweep, uncertainty
 
-    sweep.register(app)
+    app_command = importlib.import_module(".app", __package__)  # the `app` command's module
 
-    report.register(app)
-    design.register(app)
-    examples.register(app)
-    calibrate.register(app)
-    uncertainty.register(app)
-    compare.register(app)
-    operations.register(app)
-    app_command.register(app)
+    sweep.register(_app)
+
+    report.register(_app)
+    design.register(_app)
+    examples.register(_app)
+    calibrate.register(_app)
+    uncertainty.register(_app)
+    compare.register(_app)
+    operations.register(_app)
+    app_command.register(_app)
+    globals()["app"] = _app
+    # importing cli/app.py made uavlaunch.cli.app that module: the package's
+    # ``app`` is the whole command line (from uavlaunch.cli import app)
+    sys.modules[__package__].app = _app
+    return _app
 
 
-_register_commands()
+def __getattr__(name: str):
+    if name == "app":
+        return _register_commands()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _app_for(args: list[str]) -> typer.Typer:
+    """The app to run ``args`` with: :data:`_OWN` for one of this module's
+    commands (the first argument names it: no root option before it),
+    else the whole app."""
+    if "app" not in globals() and args and args[0] in _OWN_NAMES:
+        return _OWN
+    return _register_commands()
 
 
 def main() -> None:
     """Console-script entry point (``uavlaunch``, ``python -m uavlaunch``)."""
     try:
-        app(prog_name="uavlaunch")
+        _app_for(sys.argv[1:])(prog_name="uavlaunch")
     except KeyboardInterrupt:  # Ctrl-C outside a command's own handling
         raise SystemExit(interrupted().exit_code) from None
     except Exception as exc:  # a last resort: never show a traceback
