@@ -3,13 +3,21 @@
 measured in the same run:
 
 * warm: ``uavlaunch run examples/pl40_class.toml`` with the numba cache
-  filled (best of N);
+  filled (best of N), and the same with numba's own cache load
+  (``UAVLAUNCH_FULL_CACHE_LOAD=1``: its registries refreshed first, see
+  ``uavlaunch.startup.light_cache_loads``) for comparison;
 * import only: ``python -c "import uavlaunch.cli.main"`` (best of N);
 * cold: the same run with an empty cache folder (UAVLAUNCH_CACHE_DIR set to a
   fresh temporary directory), i.e. the one-time compile (one run; pass
   ``--no-cold`` to skip it).
 
     python benchmarks/startup.py [--no-cold] [N]
+
+The first run fills the caches: numba's, and Python's bytecode of uavlaunch
+(``__pycache__``), written even where ``PYTHONDONTWRITEBYTECODE`` is set, as
+an installed package has it (pip compiles it at install); without that
+bytecode every start compiles uavlaunch's ~45 imported modules from source,
+about 0.2 s of CPU more.
 """
 
 import os
@@ -45,10 +53,12 @@ def main(argv):
     numbers = [a for a in argv if a.isdigit()]
     n = int(numbers[0]) if numbers else 5
     run = [sys.executable, "-m", "uavlaunch", "run", str(CONFIG)]
-    cpu_of(run)  # fill the cache
+    fill = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    cpu_of(run, fill)  # fill the caches (numba's, and uavlaunch's bytecode)
     t_pass = best([sys.executable, "-c", "pass"], n)
     t_import = best([sys.executable, "-c", "import uavlaunch.cli.main"], n)
     t_warm = best(run, n)
+    t_full = best(run, n, dict(os.environ, UAVLAUNCH_FULL_CACHE_LOAD="1"))
     print(f"CPU seconds (user + system) of the whole process, best of {n}:")
     print(f"  python -c pass                      {t_pass:6.2f} s   (reference)")
     print(f"  import uavlaunch.cli.main            {t_import:6.2f} s   "
@@ -56,6 +66,8 @@ def main(argv):
     print(f"  uavlaunch run (warm cache)           {t_warm:6.2f} s   "
           f"({t_warm / t_pass:.1f} x python -c pass; target <= {WARM_TARGET} s: "
           f"{'met' if t_warm <= WARM_TARGET else 'NOT met'})")
+    print(f"  the same, numba's own cache load     {t_full:6.2f} s   "
+          f"({t_full / t_pass:.1f} x python -c pass)")
     if cold:
         with tempfile.TemporaryDirectory() as cache:
             env = dict(os.environ, UAVLAUNCH_CACHE_DIR=cache)
