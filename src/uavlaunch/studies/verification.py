@@ -144,7 +144,9 @@ _SHUTTLE_HEAVY = 990.0  # kg: a slow, heavy load keeps the valve's pressure drop
 def _constant_pressure_error(launcher: Launcher, S: float) -> tuple[float, bool]:
     L = _frictionless_level(launcher, **{"tank.volume": 1000.0, "valve.effective_area": S,
                                          "shuttle.mass": _SHUTTLE_HEAVY})
-    r = simulate(L)
+    # on a 1 ms grid (the solver's dense output): the adaptive steps alone
+    # leave only a handful of points along the stroke
+    r = simulate(L, dt=1e-3)
     df = r.timeseries
     df = df[(df["stage"] == "sliding") & (df["piston_position"] > 0.1)]
     _, _, P_atm = _gas(L)
