@@ -11,7 +11,14 @@ layer imports only the layers before it.
 
 __version__ = "0.1.0"
 
+from typing import TYPE_CHECKING  # noqa: E402
+
 from . import startup  # noqa: E402, F401  (numba cache location, before numba compiles)
+
+if TYPE_CHECKING:  # for type checkers and the API docs; at run time: __getattr__
+    from .config import ConfigError, Launcher, load_config
+    from .results.saved import load_result
+    from .simulation import SimulationError, simulate
 
 __all__ = ["ConfigError", "Launcher", "SimulationError", "load_config", "load_result",
            "simulate", "__version__"]
