@@ -5,6 +5,7 @@ afterwards in the same process still works, and the run imports none of the
 heavy packages it does not use."""
 
 import os
+import subprocess
 import sys
 from pathlib import Path
 
