@@ -9,8 +9,9 @@ few through the console script. For every case:
 - the exit code is 0, 2 (bad input) or 3 (the simulation failed), never 1
   (an unexpected error);
 - no Python traceback and no numpy RuntimeWarning reaches the user;
-- an exit-0 result is finite and its energy audit closes within
-  solver.max_energy_residual.
+- an exit-0 result is finite, its energy audit closes within
+  solver.max_energy_residual, and it keeps the accuracy contract against a
+  tight reference (or carries the accuracy check's warning).
 
 Hypothesis runs derandomized with no example database, so CI sees the same
 cases every time (about 500 cases). The whole module took 91 to 167 s here (a
@@ -109,10 +110,45 @@ def check_run_json(res, max_residual: float) -> None:
     assert abs(summary["energy_audit_residual"]) <= max_residual
 
 
+REFERENCE_SETS = ["--set", "solver.method=rodas4", "--set", "solver.rtol=1e-12",
+                  "--set", "solver.atol=1e-14"]
+
+
+def check_accuracy(res, path: Path, sets: list[str] = ()) -> None:
+    """An exit-0 launch keeps the accuracy contract (docs/engine.md): within
+    the promise of solver.accuracy (1e-6 for tolerances given by hand) of a
+    tight reference (Rodas4, rtol 1e-12), unless it says it does not (an
+    accuracy-check warning). Not for rk4, whose fixed step has no promise."""
+    from uavlaunch.config import load_config
+    from uavlaunch.config.accuracy import ACCURACY_LEVELS, target_error
+
+    summary = json.loads(res.stdout)
+    if summary["method"] == "rk4" or any("accuracy check" in w or "estimated error" in w
+                                         for w in summary["warnings"]):
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # plausibility warnings of the mutated values
+        solver = load_config(path, sets).solver
+    promise = ACCURACY_LEVELS["default"] if solver.rtol is not None else target_error(
+        solver.accuracy)
+    ref = invoke(["run", path, "--format", "json",
+                  *[a for s in sets for a in ("--set", s)], *REFERENCE_SETS])
+    if ref.exit_code != 0:  # e.g. a mutated step limit too small for the tight solve
+        return
+    r = json.loads(ref.stdout)
+    for key in ("launch_velocity", "separation_time"):
+        error = abs(summary[key] / r[key] - 1.0)
+        # the reference's own error (~1e-10, tests/test_accuracy_check.py) is
+        # far below every promise
+        assert error <= promise, (key, summary[key], r[key], error, promise, path, sets)
+
+
 def max_residual_of(path: Path, sets: list[str] = ()) -> float:
     from uavlaunch.config import load_config
 
-    return load_config(path, sets).solver.max_energy_residual
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # plausibility warnings of the mutated values
+        return load_config(path, sets).solver.max_energy_residual
 
 
 # --------------------------------------------------------------------------
@@ -284,6 +320,7 @@ def test_mutated_launcher_files(tmp_path_factory, data, how):
     res = invoke(["run", path, "--format", "json"])
     if res.exit_code == 0:
         check_run_json(res, max_residual_of(path))
+        check_accuracy(res, path)
 
 
 @settings(FUZZ, max_examples=200)
@@ -303,6 +340,7 @@ def test_hostile_set_values(path, value, extra):
     res = invoke(["run", PL40, "--format", "json", *setting_args])
     if res.exit_code == 0:
         check_run_json(res, max_residual_of(PL40, setting_args[1::2]))
+        check_accuracy(res, PL40, setting_args[1::2])
 
 
 counts = st.one_of(st.sampled_from(["1", "2", "3", "0", "-1", "1.5", "1e3", "", "x",

@@ -281,6 +281,11 @@ def _cli(*args):
     (["size", PL40, "--vary", "tank.pressure_gauge=1:12bar", "--at", "tank.pressure_gauge=5bar",
       "--target", "launch_velocity >= 20 m/s"], "this is the --vary variable"),
     (["run", PL40, "--out", "/proc/x.json"], "--out /proc/x.json: cannot write"),
+    (["flight", PL40, "--out", "/proc/x.json"], "--out /proc/x.json: cannot write"),
+    (["card", PL40, "--out", "/proc/x.html"], "--out /proc/x.html: cannot write"),
+    (["sequence", PL40, "--out", "/proc/x.json"], "--out /proc/x.json: cannot write"),
+    (["report", PL40, "--out", "/proc/x.html"], "--out /proc/x.html: cannot write"),
+    (["flight", PL40, "--report", "/proc/x.html"], "--report /proc/x.html: cannot write"),
     (["run", PL40, "--set", "tank.volume=40 L/0"], "tank.volume"),
     (["run", PL40, "--set", "cylinder.bore=80 mm**9**9**9"], "cylinder.bore"),
 ])

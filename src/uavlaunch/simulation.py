@@ -14,6 +14,7 @@ import time
 import numpy as np
 
 from .config import NO_VALUE, ConfigError, Launcher
+from .engine.accuracy_check import CHECK_FACTOR, CHECK_FLOOR, needs_check, relative_change
 from .engine.integrators import (
     ACC_T_BREAK,
     ACC_T_STICK,
@@ -98,6 +99,84 @@ def _state_dict(y) -> dict[str, float]:
     }
 
 
+def _raise_if_failed(out) -> None:
+    """Raise the error that says why a solve ``out`` of integrate() failed."""
+    T, Y, stage, mode, _, _, _, _, status, _, _, _, acc = out
+    if status == ST_NO_REST_MODE:  # check_geometry's closed form missed it: still the input
+        raise ConfigError([(
+            "shuttle.cg / payload.cg / shuttle.wheelbase", NO_VALUE,
+            _STATUS_TEXT[ST_NO_REST_MODE] + ": both wheel stations must bear on the lower rail "
+            "at rest (move the centre of gravity between the wheels, or lengthen the wheelbase)",
+        )])
+    if status not in (ST_SEPARATED, ST_T_END):
+        reason = _STATUS_TEXT.get(int(status), f"integration failed (status {status})")
+        if status == ST_NO_SEPARATION and math.isnan(acc[ACC_T_BREAK]):
+            reason = ("no breakaway before solver.t_max: the pull never overcame static friction "
+                      "and the slope (the launcher is too weak for this load)")
+        elif status == ST_NO_SEPARATION and math.isfinite(acc[ACC_T_STICK]):
+            reason = (f"stalled: the shuttle came to rest on the rail at t = "
+                      f"{acc[ACC_T_STICK]:.4g} s, x = {Y[-1, P.S_X]:.4g} m, before any "
+                      "separation (the pull only balances friction and slope)")
+        raise SimulationError(
+            reason + f"; contact mode {MODE_NAMES[int(mode[-1])]}",
+            float(T[-1]), STAGE_NAMES[int(stage[-1])], _state_dict(Y[-1]),
+        )
+
+
+def _answer(out) -> tuple[float, float]:
+    """(launch velocity [m/s], separation time [s]) of a separated solve."""
+    return float(out[1][-1, P.S_V]), float(out[0][-1])
+
+
+def _accuracy_check(out, s, rtol, atol, args):
+    """The accuracy check of engine/accuracy_check.py for one launch. With
+    tolerances from ``solver.accuracy`` a change above its promise tightens
+    the solve until the promise holds; the launch fails (SimulationError)
+    if it cannot be confirmed above CHECK_FLOOR. With tolerances given by
+    hand nothing is tightened: the estimate is reported, with a warning
+    (results.launch) when it exceeds the default promise.
+
+    Returns (out, rtol, atol, check, wall): the solve to report, its
+    tolerances, the check's record for ``result.solver`` and the wall time
+    of the reported solve when it is not the first (else None).
+    """
+    from .config.accuracy import ACCURACY_LEVELS, SAFETY, target_error
+
+    pinned = s.rtol is not None
+    target = ACCURACY_LEVELS["default"] if pinned else target_error(s.accuracy)
+    wall = None
+    while True:
+        if rtol / CHECK_FACTOR < CHECK_FLOOR:
+            estimate = None
+            break
+        fine_args = (args[0], args[1], rtol / CHECK_FACTOR, atol / CHECK_FACTOR) + args[4:]
+        t0 = time.perf_counter()
+        fine = integrate(*fine_args)
+        t1 = time.perf_counter() - t0
+        if fine[8] != ST_SEPARATED:  # the finer solve failed: no estimate
+            estimate = None
+            break
+        estimate = float(relative_change(*_answer(out), *_answer(fine)))
+        if estimate * SAFETY <= target or pinned:
+            break
+        out, rtol, atol, wall = fine, fine_args[2], fine_args[3], t1
+    check = {"estimate": estimate, "target": target, "limit": target / SAFETY,
+             "check_rtol": rtol / CHECK_FACTOR,
+             "met": estimate is not None and estimate * SAFETY <= target,
+             "tightened": wall is not None}
+    if estimate is None and not pinned:
+        T, Y, stage = out[0], out[1], out[2]
+        raise SimulationError(
+            f"the accuracy check could not confirm the promised accuracy {target:.3g} "
+            f"(solver.accuracy): the solve at rtol {rtol / CHECK_FACTOR:.3g} "
+            + ("would be below round-off" if rtol / CHECK_FACTOR < CHECK_FLOOR
+               else f"failed ({_STATUS_TEXT.get(int(fine[8]), fine[8])})")
+            + "; set a looser solver.accuracy or give solver.rtol and solver.atol",
+            float(T[-1]), STAGE_NAMES[int(stage[-1])], _state_dict(Y[-1]),
+        )
+    return out, rtol, atol, check, wall
+
+
 def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None = None):
     """Simulate one launch and return a :class:`~uavlaunch.results.LaunchResult`.
 
@@ -139,26 +218,13 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
     wall = time.perf_counter()
     out = integrate(*args)
     wall = time.perf_counter() - wall
+    _raise_if_failed(out)
+    check = None
+    if t_end is None and out[8] == ST_SEPARATED and needs_check(paper, method,
+                                                                 s.rtol is not None):
+        out, rtol, atol, check, finer_wall = _accuracy_check(out, s, rtol, atol, args)
+        wall = finer_wall or wall
     T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, n_acc, n_rej, nfev, acc = out
-    if status == ST_NO_REST_MODE:  # check_geometry's closed form missed it: still the input
-        raise ConfigError([(
-            "shuttle.cg / payload.cg / shuttle.wheelbase", NO_VALUE,
-            _STATUS_TEXT[ST_NO_REST_MODE] + ": both wheel stations must bear on the lower rail "
-            "at rest (move the centre of gravity between the wheels, or lengthen the wheelbase)",
-        )])
-    if status not in (ST_SEPARATED, ST_T_END):
-        reason = _STATUS_TEXT.get(int(status), f"integration failed (status {status})")
-        if status == ST_NO_SEPARATION and math.isnan(acc[ACC_T_BREAK]):
-            reason = ("no breakaway before solver.t_max: the pull never overcame static friction "
-                      "and the slope (the launcher is too weak for this load)")
-        elif status == ST_NO_SEPARATION and math.isfinite(acc[ACC_T_STICK]):
-            reason = (f"stalled: the shuttle came to rest on the rail at t = "
-                      f"{acc[ACC_T_STICK]:.4g} s, x = {Y[-1, P.S_X]:.4g} m, before any "
-                      "separation (the pull only balances friction and slope)")
-        raise SimulationError(
-            reason + f"; contact mode {MODE_NAMES[int(mode[-1])]}",
-            float(T[-1]), STAGE_NAMES[int(stage[-1])], _state_dict(Y[-1]),
-        )
     aux = auxiliary_series(p, T, Y, stage, mode, paper)
     energy = energy_series(p, Y, paper)
     residual = abs(energy[-1] - energy[0]) / energy[0]
@@ -176,7 +242,7 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
 
         count = int(math.floor(T[-1] / dt * (1 + 1e-12))) + 1
         grid = np.arange(count) * dt
-        Yg, stage_g, mode_g = resample(p, method, T, Y, stage, mode, grid, s.rtol, s.atol)
+        Yg, stage_g, mode_g = resample(p, method, T, Y, stage, mode, grid, rtol, atol)
         series = (grid, Yg, stage_g, mode_g, auxiliary_series(p, grid, Yg, stage_g, mode_g),
                   energy_series(p, Yg))
     stats = {
@@ -186,6 +252,9 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
         "function_evaluations": int(nfev),
         "wall_time": wall,
         "load_or_compile_time": loaded,
+        "rtol": rtol,
+        "atol": atol,
+        "accuracy_check": check,
     }
     return build_result(
         launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_y, ev_mode, acc,

@@ -17,7 +17,16 @@ from typing import Annotated, Any
 import typer
 
 from ..results.outputs import jsonable
-from .common import EXIT_INVALID, OutputFormat, console, fail, format_option, reported_errors, say
+from .common import (
+    EXIT_INVALID,
+    OutputFormat,
+    check_output,
+    console,
+    fail,
+    format_option,
+    reported_errors,
+    say,
+)
 from .report import check_report_path, report_option, write_html_report
 
 __all__ = ["register"]
@@ -50,8 +59,11 @@ def _busy(text: str):
 
 
 def _check_suffix(option: str, path: Path | None, allowed: tuple[str, ...]) -> None:
+    """Exit 2 before any work when ``path`` has none of the ``allowed``
+    suffixes or cannot be written (common.check_output)."""
     if path is not None and path.suffix.lower() not in allowed:
         raise fail(EXIT_INVALID, f"{option} {path}: use a file ending in {' or '.join(allowed)}")
+    check_output(option, path)
 
 
 def flight_command(

@@ -28,7 +28,8 @@ def report_option():
 
 
 def check_report_path(path: Path | None, option: str = "--report") -> None:
-    """Exit 2 before any simulation when ``path`` is not .html, .htm or .pdf."""
+    """Exit 2 before any simulation when ``path`` is not .html, .htm or .pdf,
+    or cannot be written (common.check_output)."""
     from ..results.html_report import report_format
 
     if path is None:
@@ -37,8 +38,7 @@ def check_report_path(path: Path | None, option: str = "--report") -> None:
         report_format(path)
     except ValueError as exc:
         raise common.fail(common.EXIT_INVALID, f"{option} {exc}") from None
-    if path.is_dir():
-        raise common.fail(common.EXIT_INVALID, f"{option} {path} is a directory, give a file name")
+    common.check_output(option, path)  # writable, before any simulation
 
 
 def write_html_report(path: Path, make_html, *, err: bool = False) -> Path:

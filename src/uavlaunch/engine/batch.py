@@ -17,15 +17,18 @@ import numpy as np
 import pandas as pd
 from numba import njit, prange
 
+from ..config.accuracy import SAFETY, target_error
 from ..physics import params as P
 from ..physics.dynamics import GEOM_OK, geometry_check
 from ..physics.packing import check_ranges, pack_values, vary
 from ..physics.variant import variant_of
 from ..startup import watch_compiles
+from .accuracy_check import CHECK_FACTOR, CHECK_FLOOR, needs_check, relative_change
 from .integrators import (
     ACC_E0,
     ACC_E_END,
     ACC_T_BREAK,
+    ACC_T_SEP,
     ACC_T_STICK,
     N_ACC,
     ST_NO_SEPARATION,
@@ -54,11 +57,13 @@ STATUS_NAMES = (
     "no-breakaway",       # 13: the pull never overcame static friction and slope
     "stalled",            # 14: the shuttle came to rest on the rail before separation
     "cable-slack",        # 15: a rigid cable's tension fell to zero (model.md 11.5)
+    "accuracy",           # 16: the accuracy check could not confirm the promise
 )
 ST_GEOMETRY = 10
 ST_AUDIT = 12
 ST_NO_BREAKAWAY = 13
 ST_STALLED = 14
+ST_ACCURACY = 16
 
 
 @njit(parallel=True, cache=True)
@@ -94,6 +99,33 @@ def run_batch(Pm, method, rtol, atol, h0, t_max, max_steps, audit_limit, paper=N
     return status, steps, acc, Y0, Y1
 
 
+def _check_accuracy(Pm, status, steps, acc, Y1, method, rtol, atol, h0, s, paper) -> None:
+    """The accuracy check of engine/accuracy_check.py over a batch, in place:
+    every successful design is solved again CHECK_FACTOR times tighter; one
+    whose answers change by more than half (SAFETY) the promise of ``solver.accuracy``
+    takes the finer solve and is checked in turn; a design that cannot be
+    confirmed above CHECK_FLOOR (or whose finer solve fails) gets the status
+    "accuracy" and no numbers. Only for tolerances from ``solver.accuracy``:
+    a sweep with rtol and atol given by hand is not checked."""
+    target = target_error(s.accuracy)
+    rows = np.flatnonzero(status == ST_SEPARATED)
+    while rows.size:
+        if rtol / CHECK_FACTOR < CHECK_FLOOR:
+            status[rows] = ST_ACCURACY
+            break
+        rtol, atol = rtol / CHECK_FACTOR, atol / CHECK_FACTOR
+        st_f, steps_f, acc_f, _, Y1_f = run_batch(Pm[rows], method, rtol, atol, h0, s.t_max,
+                                                  s.max_steps, audit_limit(s), paper)
+        ran = st_f == ST_SEPARATED
+        change = relative_change(Y1[rows, P.S_V], acc[rows, ACC_T_SEP],
+                                 Y1_f[:, P.S_V], acc_f[:, ACC_T_SEP])
+        status[rows[~ran]] = ST_ACCURACY
+        # not met (with the contract's margin): the finer solve is the answer
+        finer = ran & ~(change * SAFETY <= target)
+        rows = rows[finer]
+        steps[rows], acc[rows], Y1[rows] = steps_f[finer], acc_f[finer], Y1_f[finer]
+
+
 def simulate_designs(launcher, changes: Mapping[str, np.ndarray] | None = None, *,
                      check: bool = True) -> pd.DataFrame:
     """Simulate the base ``launcher`` with ``changes`` applied per design.
@@ -127,8 +159,11 @@ def simulate_designs(launcher, changes: Mapping[str, np.ndarray] | None = None, 
     method = METHODS[s.method]
     h0 = s.dt if s.method == "rk4" else min(1e-6, s.t_max)
     rtol, atol = s.tolerances()
+    paper = variant_of(Pm)
     status, steps, acc, Y0, Y1 = run_batch(Pm, method, rtol, atol, h0, s.t_max,
-                                           s.max_steps, audit_limit(s), variant_of(Pm))
+                                           s.max_steps, audit_limit(s), paper)
+    if s.rtol is None and needs_check(paper, method, False):
+        _check_accuracy(Pm, status, steps, acc, Y1, method, rtol, atol, h0, s, paper)
     cols, _, _ = summary_columns(Pm, Y0, Y1, acc)
     no_sep = status == ST_NO_SEPARATION
     status = np.where(no_sep & np.isnan(acc[:, ACC_T_BREAK]), ST_NO_BREAKAWAY, status)

@@ -10,6 +10,27 @@ from ..physics.variant import on
 
 
 @njit(cache=True)
+def _piston_scale(p):
+    """Piston travel that stretches the elastic cable by its stretch under
+    the full initial pressure force [m] (model.md 11.5): the cable force is
+    k n x_p - k s, so x_p must be controlled on the scale of the stretch,
+    not of the stroke (an error of 1e-8 of the stroke was 1e-4 of a weak
+    launch's velocity)."""
+    n = p[P.RATIO]
+    pull = p[P.ETA] * (p[P.P_T0] - p[P.P_ATM]) * p[P.A_P] / n
+    return max(pull, 1.0) / (p[P.K_CABLE] * n)
+
+
+@njit(cache=True)
+def _cable_frequency(p):
+    """Natural frequency of the piston on the elastic cable [rad/s]:
+    sqrt(n^2 k / (eta m)), m the piston's body mass (model.md 11.5)."""
+    n = p[P.RATIO]
+    m = p[P.M_PISTON] + n * n * p[P.M_CABLE_EQ] / p[P.ETA]
+    return math.sqrt(n * n * p[P.K_CABLE] / (p[P.ETA] * m))
+
+
+@njit(cache=True)
 def nominal_size(p, i):
     """Nominal magnitude of state i, so one dimensionless atol fits all states."""
     if i >= P.N_PAPER_STATES:  # the options' states (model.md section 11)
@@ -17,10 +38,12 @@ def nominal_size(p, i):
             return p[P.SCALE_M]
         if i == P.S_PR:
             return p[P.SCALE_P]
-        if i == P.S_XP:
-            return p[P.SCALE_X]
-        if i == P.S_VP:
-            return p[P.SCALE_V]
+        if i == P.S_XP or i == P.S_VP:  # their own only with an elastic cable
+            if p[P.ELASTIC] == 0.0 or not p[P.K_CABLE] > 0.0:
+                return p[P.SCALE_X] if i == P.S_XP else p[P.SCALE_V]
+            if i == P.S_XP:
+                return min(p[P.SCALE_X], _piston_scale(p))
+            return min(p[P.SCALE_V], _piston_scale(p) * _cable_frequency(p))
         return p[P.SCALE_E]
     if i == P.S_MT or i == P.S_MC:
         return p[P.SCALE_M]

@@ -222,6 +222,14 @@ def _crossing_step(g0, g1, h):
 
 
 @njit(cache=True)
+def _rest_tolerance(p, aux):
+    """Acceleration below which a shuttle at rest counts as pushed back
+    [m/s^2]: the relative 1e-9 of the normal-force test (contact.force_scale)
+    over the moving mass."""
+    return 1e-9 * force_scale(p[P.MASS], p[P.G], aux[P.AX_TCABLE]) / p[P.MASS]
+
+
+@njit(cache=True)
 def _grow(arr, n_new):
     out = np.empty((n_new,) + arr.shape[1:], dtype=arr.dtype)
     out[: arr.shape[0]] = arr
@@ -371,8 +379,12 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
         ev = -1
         if stage == P.STAGE_HELD and g0[EV_BREAKAWAY] < 0.0:
             ev = EV_BREAKAWAY
-        elif stage == P.STAGE_SLIDING and y[P.S_V] <= 0.0 and f0[P.S_V] < 0.0:
-            ev = EV_STICK  # at rest and pushed back: it never slides backwards
+        elif stage == P.STAGE_SLIDING and y[P.S_V] <= 0.0 and f0[P.S_V] < -_rest_tolerance(p, aux):
+            # at rest and pushed back: it never slides backwards. Not on the
+            # round-off of a located breakaway (|a| within the tolerance of the
+            # normal-force test): that would stick and break away again at
+            # the same instant, without end (chatter)
+            ev = EV_STICK
         elif stage == P.STAGE_SLIDING and p[P.ELASTIC] == 0.0 and g0[EV_SLACK] < 0.0:
             ev = EV_SLACK  # a rigid cable that would already have to push
         else:

@@ -337,6 +337,22 @@ def _event_log(p, ev_code, ev_t, ev_y, ev_mode, modes_before):
     return tuple(events)
 
 
+def _accuracy_warning(stats) -> tuple[str, ...]:
+    """A warning when the accuracy check (simulation._accuracy_check) found
+    the answer less accurate than promised, or could not check it."""
+    check = stats.get("accuracy_check")
+    if not check or check["met"]:
+        return ()
+    if check["estimate"] is None:
+        return (f"the accuracy check could not run (the solve at rtol {check['check_rtol']:.3g} "
+                "failed or is below round-off): the error of this launch is not known",)
+    return (f"estimated error {check['estimate']:.2g} of launch velocity or separation time "
+            f"(the change in a solve at rtol {check['check_rtol']:.3g}) exceeds "
+            f"{check['limit']:.3g} (the accuracy {check['target']:.3g} with the contract's "
+            "factor 2 of margin): solver.rtol and solver.atol are too loose for this "
+            "launcher; leave them unset to let solver.accuracy choose and check them",)
+
+
 def _warnings(launcher, p, aux, cols) -> tuple[str, ...]:
     """Engineering warnings about a completed launch (docs/model.md section 11)."""
     from ..physics.dynamics import travel_limits
@@ -471,7 +487,7 @@ def build_result(launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_
         payload_kinetic_energy=value("payload_kinetic_energy"),
         steps=stats["steps"],
         method=stats["method"],
-        warnings=_warnings(launcher, p, aux_steps, cols),
+        warnings=_warnings(launcher, p, aux_steps, cols) + _accuracy_warning(stats),
     )
     return LaunchResult(
         config=launcher, summary=summary, events=events, energy=audit, solver=stats,

@@ -88,6 +88,13 @@ def summary_text(result) -> str:
         f"Solver: {st['method']}, {st['steps']} steps ({st['rejected_steps']} rejected), "
         f"{st['wall_time'] * 1e3:.3g} ms"
     )
+    check = st.get("accuracy_check")
+    if check and check["estimate"] is not None:
+        lines.append(
+            f"Accuracy check: answers change by {check['estimate']:.2g} at rtol "
+            f"{check['check_rtol']:.3g} (promise {check['target']:.3g}"
+            + (", tolerances tightened to meet it)" if check["tightened"] else ")")
+        )
     return "\n".join(lines)
 
 
