@@ -66,7 +66,7 @@ ST_STALLED = 14
 ST_ACCURACY = 16
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def run_batch(Pm, method, rtol, atol, h0, t_max, max_steps, audit_limit, paper=None):
     """Integrate every row of the parameter matrix Pm in parallel (``paper``:
     the model variant of every row, physics/variant.py).

@@ -94,7 +94,7 @@ ACC_T_STICK = 11     # first time the sliding shuttle came to rest (NaN if never
 N_ACC = 12
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _take_step(method, t, y, f0, h, p, stage, mode, K, J, LU, y1, aux, rtol, atol, paper):
     """One step of the chosen method; returns its scaled error norm (0 for RK4)."""
     if method == METHOD_RK4:
@@ -105,7 +105,7 @@ def _take_step(method, t, y, f0, h, p, stage, mode, K, J, LU, y1, aux, rtol, ato
     return rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol, paper)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux, g, rtol, atol,
                  paper):
     """Event function ``ev`` at the state one real step of size s from (t, y)."""
@@ -115,7 +115,7 @@ def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux,
     return g[ev]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _illinois_point(s_lo, g_lo, s_hi, g_hi):
     """Next trial of the Illinois method: the secant through the bracket
     ends, or its middle if that falls outside."""
@@ -125,7 +125,7 @@ def _illinois_point(s_lo, g_lo, s_hi, g_hi):
     return s if s_lo < s < s_hi else 0.5 * (s_lo + s_hi)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side, strict):
     """Shrink the bracket [s_lo (g > 0), s_hi (g <= 0)] with the trial (s, gs);
     halve the kept end's value when the same end moves twice (Illinois).
@@ -141,7 +141,7 @@ def _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side, strict):
     return s, gs, s_hi, g_hi, 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g, paper):
     """Root of event ``ev`` on Rodas4's dense output of the last step, as a
     step size in (0, h] (Illinois method; only f evaluations, no steps)."""
@@ -161,7 +161,7 @@ def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g,
     return s_hi * h
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, LU, aux,
             rtol, atol, paper):
     """Step size s in (0, h] at which event ``ev`` fires, given g_lo > 0 at
@@ -199,7 +199,7 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
     return s_hi, trials
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _method_constants(method):
     """(f evaluations per step, order of the error estimate's step-size rule)."""
     if method == METHOD_RK4:
@@ -209,7 +209,7 @@ def _method_constants(method):
     return 6, 4.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _crossing_step(g0, g1, h):
     """A step 2 % past the earliest event crossing in a step of size h with
     event functions g0 at its start and g1 at its end, from the linear
@@ -221,7 +221,7 @@ def _crossing_step(g0, g1, h):
     return h if s >= 1.0 else h * min(1.0, 1.02 * s + 1e-3)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rest_tolerance(p, aux):
     """Acceleration below which a shuttle at rest counts as pushed back
     [m/s^2]: the relative 1e-9 of the normal-force test (contact.force_scale)
@@ -229,14 +229,14 @@ def _rest_tolerance(p, aux):
     return 1e-9 * force_scale(p[P.MASS], p[P.G], aux[P.AX_TCABLE]) / p[P.MASS]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _grow(arr, n_new):
     out = np.empty((n_new,) + arr.shape[1:], dtype=arr.dtype)
     out[: arr.shape[0]] = arr
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _accumulate(acc, y, aux, stage, p, paper):
     """Fold one stored point into the summary accumulators."""
     if stage == P.STAGE_SLIDING:
@@ -249,7 +249,7 @@ def _accumulate(acc, y, aux, stage, p, paper):
     acc[ACC_MAX_DE] = max(acc[ACC_MAX_DE], abs(E - acc[ACC_E0]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, code, t, y, mode):
     """Append one event to the log if it has room; returns the new count."""
     if n_ev < ev_code.shape[0]:
@@ -261,14 +261,14 @@ def _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, code, t, y, mode):
     return n_ev
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _note_wheel_lift(acc, before, mode, t):
     """Record the first time station B moves from the lower to the upper rail."""
     if (before & 2) == 0 and (mode & 2) == 2 and math.isnan(acc[ACC_T_LIFT]):
         acc[ACC_T_LIFT] = t
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def initial_state(p):
     """State at t = 0: tank charged, cylinder at ambient, shuttle at rest."""
     y = np.zeros(P.N_STATES)
@@ -282,7 +282,7 @@ def initial_state(p):
     return y
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, h_max=np.inf,
               paper=None):
     """Integrate one launch from valve opening to separation.
@@ -591,7 +591,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def auxiliary_series(p, T_out, Y_out, stage_out, mode_out, paper=None):
     """Auxiliary outputs (params.AX_*) at every stored point, from the same
     :func:`evaluate` the integrators use."""
@@ -603,7 +603,7 @@ def auxiliary_series(p, T_out, Y_out, stage_out, mode_out, paper=None):
     return aux
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def energy_series(p, Y_out, paper=None):
     """Total energy E(t) of model.md section 8 at every stored point [J]."""
     m = Y_out.shape[0]

@@ -25,7 +25,7 @@ from .methods import METHOD_RODAS4
 from .rosenbrock import N_WORK, dense_output, jacobian, rodas4_step
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _hermite(y0, f0, y1, f1, h, s, out, n):
     """Cubic Hermite interpolant at the fraction s of a step of size h."""
     h00 = (1.0 + 2.0 * s) * (1.0 - s) ** 2
@@ -36,7 +36,7 @@ def _hermite(y0, f0, y1, f1, h, s, out, n):
         out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def resample(p, method, T, Y, stage, mode, grid, rtol, atol):
     """States, stages and modes at the sorted times ``grid`` (all within
     [T[0], T[-1]]) from the stored steps (T, Y, stage, mode). A grid time on

@@ -66,14 +66,14 @@ _Z = 13     # compact solution of the linear solve
 N_WORK = 14
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dynamic_size(p, paper=None):
     """Number of states that feed back into f: the paper's six, + 2 for the
     rod side, + 2 for the elastic cable's piston (see dynamic_state)."""
     return 6 + (2 if on(paper, p, P.ROD_SIDE) else 0) + (2 if on(paper, p, P.ELASTIC) else 0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dynamic_state(p, j):
     """State index of the j-th state that feeds back into f: m_t, P_t, m_c,
     P_c, x, v, then the rod side's m_r, P_r and the piston's x_p, v_p when
@@ -85,7 +85,7 @@ def dynamic_state(p, j):
     return P.S_XP + j - 6
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def is_dynamic(p, i):
     """True if state i feeds back into f (see dynamic_state)."""
     if i < 6:
@@ -97,7 +97,7 @@ def is_dynamic(p, i):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def jacobian(t, y, f0, p, stage, mode, J, K, aux, paper=None):
     """Forward-difference Jacobian J[:, s] = df/dy_s for every state s that
     feeds back into f (the other columns stay zero) and, while the valve is
@@ -126,7 +126,7 @@ def jacobian(t, y, f0, p, stage, mode, J, K, aux, paper=None):
             dfdt[i] = 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _lu(LU, piv, nd):
     """LU factors of LU[:nd, :nd] in place, partial pivoting (pivot indices
     in piv, stored as floats). Returns False if singular. Inlined, so the
@@ -151,7 +151,7 @@ def _lu(LU, piv, nd):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _factor(J, fac, LU, K, p, nd):
     """LU factors of fac I - J restricted to the nd states that feed back
     into f (compact numbering, see dynamic_state) into LU. Returns False if
@@ -171,7 +171,7 @@ def _factor(J, fac, LU, K, p, nd):
     return _lu(LU, K[_PIV], nd)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _substitute(LU, piv, z, nd):
     """z = (LU)^-1 z in place (the pivots of _factor); inlined, like _lu."""
     for k in range(nd):
@@ -187,7 +187,7 @@ def _substitute(LU, piv, z, nd):
         z[i] /= LU[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _solve(LU, J, fac, K, b, x, p, n, nd):
     """x = (fac I - J)^-1 b over the first n states, using the factors of the
     dynamic block; the other rows follow from it because their columns of J
@@ -218,7 +218,7 @@ def _solve(LU, J, fac, K, b, x, p, n, nd):
         x[dynamic_state(p, i)] = z[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol, paper=None):
     """One Rodas4 step of size h from (t, y) with f0 = f(t, y) and J, df/dt
     from :func:`jacobian` at (t, y). Writes y1 and the dense-output rows;
@@ -278,7 +278,7 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol, pape
     return error_norm(k6, y, y1, p, rtol, atol, n, paper)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dense_output(y0, y1, K, s, out, n):
     """State at the fraction s in [0, 1] of the last step (order 3):
     (1 - s) y0 + s (y1 + (1 - s) (d2 + s d3)), for the first n states."""

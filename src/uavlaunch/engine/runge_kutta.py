@@ -29,7 +29,7 @@ _E = np.array(
 )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux, paper=None):
     """Classical RK4 step of size h from (t, y), f0 = f(t, y); writes y1."""
     n = state_count(p, paper)
@@ -47,7 +47,7 @@ def rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux, paper=None):
         y1[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol, paper=None):
     """Dormand-Prince 5(4) step; writes the 5th-order y1 and returns the
     scaled error norm. K is a work array of at least (9, N_STATES)."""
@@ -72,7 +72,7 @@ def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol, paper=None)
     return error_norm(err, y, y1, p, rtol, atol, n, paper)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dopri5_stiffness(K, h, p, n):
     """h |lambda| of the last DOPRI5 step (Hairer, Norsett & Wanner, Solving
     ODEs I, section IV.2 / their code DOPRI5): the ratio of the change of f

@@ -129,7 +129,7 @@ PAPER_ENERGY_KEYS = (
 INITIAL_ENERGY_KEYS = ("tank_gas", "cylinder_gas", "hose_gas", "rod_gas")
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _energy_rows(p, y):
     """energy_terms for every row of the 2-D arrays p and y."""
     out = np.empty((y.shape[0], N_ENERGY))
