@@ -127,9 +127,9 @@ def _loop_locate(n, ev, t, y, h, p, stage, mode):
         evaluate(t + h, y1, p, stage, mode, f1, aux)
         event_functions(t + h, y1, p, stage, aux, g1)
         s = _dense_guess(ev, t, y, y1, h, g0[ev], g1[ev], p, stage, mode, K, K[6], K[7], aux,
-                         g1.copy())
+                         g1.copy(), None)
         s, trials = _locate(METHOD_RODAS4, ev, t, y, f0, h, g0[ev], g1[ev], s, p, stage, mode,
-                            K, J, LU, aux, RTOL, ATOL)
+                            K, J, LU, aux, RTOL, ATOL, None)
         acc += s
     return trials, acc
 

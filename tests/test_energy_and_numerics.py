@@ -94,3 +94,41 @@ def test_results_are_reproducible(pl40):
     b = simulate(pl40)
     assert a.summary == b.summary
     assert a.timeseries.equals(b.timeseries)
+
+
+def _dopri5_stages(f, t0, y0, h):
+    """The seven DOPRI5 stages of a scalar ODE y' = f(t, y) and the 5th-order
+    y1, from the engine's own tableau (engine/runge_kutta.py)."""
+    from uavlaunch.engine.runge_kutta import _A, _C
+
+    K = np.zeros((7, 1))
+    K[0, 0] = f(t0, y0)
+    for s in range(1, 7):
+        ys = y0 + h * sum(_A[s, j] * K[j, 0] for j in range(s))
+        K[s, 0] = f(t0 + _C[s] * h, ys)
+    return K, ys  # the 7th stage is evaluated at y1 (first same as last)
+
+
+def test_dopri5_dense_output_is_exact_for_a_quartic_and_of_order_5_otherwise():
+    # the dense output of DOPRI5 is a continuous extension of order 4: exact
+    # (to round-off) for a solution that is a polynomial of degree 4, and its
+    # error on a smooth solution falls as h^5 (a 32-fold drop per halving)
+    from uavlaunch.engine.runge_kutta import dopri5_dense
+
+    t0, h = 0.3, 0.5
+    K, y1 = _dopri5_stages(lambda t, y: 4 * t**3, t0, t0**4, h)
+    out = np.zeros(1)
+    for s in (0.0, 0.25, 0.5, 0.9, 1.0):
+        dopri5_dense(np.array([t0**4]), np.array([y1]), K, h, s, out, 1)
+        assert out[0] == pytest.approx((t0 + s * h) ** 4, abs=1e-14)
+
+    def worst(h):
+        K, y1 = _dopri5_stages(lambda t, y: -y, 0.0, 1.0, h)
+        errors = []
+        for s in np.linspace(0.05, 0.95, 19):
+            dopri5_dense(np.array([1.0]), np.array([y1]), K, h, s, out, 1)
+            errors.append(abs(out[0] - np.exp(-s * h)))
+        return max(errors)
+
+    assert worst(0.2) < 1e-6
+    assert worst(0.2) / worst(0.1) > 20.0  # h^5: 32, with room for the constant

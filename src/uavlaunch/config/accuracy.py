@@ -23,15 +23,15 @@ ATOL_RATIO = 1e-2  # atol / rtol of every accuracy level
 # (rtol, measured max relative error over the design set, launch velocity
 # and separation time together), by method, atol = rtol x ATOL_RATIO:
 # benchmarks/accuracy.py, 1,000 designs. Only tolerances at which every
-# design kept the reference's outcome (status) are listed (at 5e-8, 1e-7 and
-# 3e-7 a weak design near the stall limit changes outcome with DOPRI5). The
+# design kept the reference's outcome (status) are listed (at 1e-7 and 2e-7 a
+# weak design near the stall limit changes outcome with DOPRI5). The
 # error is 10-40 x rtol: rtol bounds the local error of one step, the
 # answer carries the global error of a whole launch.
 MEASURED = {
     "auto": (
-        (1e-11, 3.29e-10), (1e-10, 3.35e-09), (1e-09, 3.46e-08), (3e-09, 1.07e-07),
-        (1e-08, 3.78e-07), (2e-08, 7.54e-07), (3e-08, 1.15e-06), (2e-07, 8.37e-06),
-        (1e-06, 4.28e-05),
+        (1e-11, 2.41e-10), (1e-10, 2.4e-09), (1e-09, 2.47e-08), (3e-09, 7.44e-08),
+        (1e-08, 2.52e-07), (2e-08, 5.27e-07), (3e-08, 7.72e-07), (5e-08, 1.34e-06),
+        (3e-07, 7.81e-06), (1e-06, 2.91e-05),
     ),
     "rodas4": (
         (1e-11, 1.11e-10), (1e-10, 1.25e-09), (1e-09, 1.24e-08), (3e-09, 3.64e-08),
@@ -39,9 +39,9 @@ MEASURED = {
         (1e-07, 1.07e-06), (2e-07, 2.05e-06), (3e-07, 2.98e-06), (1e-06, 8.83e-06),
     ),
     "dopri5": (
-        (1e-11, 3.29e-10), (1e-10, 3.35e-09), (1e-09, 3.46e-08), (3e-09, 1.07e-07),
-        (1e-08, 3.78e-07), (2e-08, 7.54e-07), (3e-08, 1.15e-06), (2e-07, 8.37e-06),
-        (1e-06, 4.28e-05),
+        (1e-11, 2.41e-10), (1e-10, 2.4e-09), (1e-09, 2.47e-08), (3e-09, 7.44e-08),
+        (1e-08, 2.52e-07), (2e-08, 5.27e-07), (3e-08, 7.72e-07), (5e-08, 1.34e-06),
+        (3e-07, 7.81e-06), (1e-06, 2.91e-05),
     ),
 }
 

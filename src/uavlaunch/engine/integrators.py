@@ -53,7 +53,7 @@ from ..physics.valve import valve_moving
 from ..physics.variant import options_off
 from .error_control import state_count, state_ok
 from .rosenbrock import N_WORK, dense_output, jacobian, rodas4_step
-from .runge_kutta import dopri5_step, dopri5_stiffness, rk4_step
+from .runge_kutta import dopri5_dense, dopri5_step, dopri5_stiffness, rk4_step
 
 METHOD_RK4 = 0
 METHOD_DOPRI5 = 1
@@ -61,6 +61,8 @@ METHOD_RODAS4 = 2
 METHOD_AUTO = 3  # DOPRI5, switching to Rodas4 for good once the launch turns stiff
 STIFF_RATIO = 3.25  # h |lambda| above which a DOPRI5 step is limited by stability
 STIFF_STEPS = 15    # ... in this many accepted steps before a switch (as DOPRI5's code)
+PI_BETA = 0.04      # DOPRI5's PI step control: weight of the last accepted error
+LOCATE_FRACTION = 1e-3  # an event is located to this fraction of rtol (see _location_tolerance)
 
 # run status
 ST_SEPARATED = 0
@@ -116,6 +118,15 @@ def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux,
 
 
 @njit(cache=True, error_model="numpy")
+def _location_tolerance(method, ev, p, rtol):
+    """|g| within which event ``ev`` counts as located: LOCATE_FRACTION of
+    rtol, at most 1e-10, of the event's natural size (rk4: 1e-14, its
+    convergence study must not see the location error)."""
+    frac = 1e-14 if method == METHOD_RK4 else min(1e-10, LOCATE_FRACTION * rtol)
+    return frac * event_scale(p, ev)
+
+
+@njit(cache=True, error_model="numpy")
 def _illinois_point(s_lo, g_lo, s_hi, g_hi):
     """Next trial of the Illinois method: the secant through the bracket
     ends, or its middle if that falls outside."""
@@ -142,23 +153,33 @@ def _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side, strict):
 
 
 @njit(cache=True, error_model="numpy")
-def _dense_guess(ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g, paper):
-    """Root of event ``ev`` on Rodas4's dense output of the last step, as a
-    step size in (0, h] (Illinois method; only f evaluations, no steps)."""
+def _dense_guess(method, ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g, tol_g,
+                 paper):
+    """Root of event ``ev`` on the dense output of the last step (Rodas4's
+    order 3, DOPRI5's order 4), as a step size in (0, h] (Illinois method;
+    only f evaluations, no steps), to within tol_g of zero or a bracket at
+    round-off. Returns (s, f evaluations)."""
     s_lo, s_hi = 0.0, 1.0
     side = 0
     strict = g_lo == 0.0
     n = state_count(p, paper)
+    evals = 0
     for _ in range(60):
         if s_hi - s_lo <= 1e-13:
             break
         s = _illinois_point(s_lo, g_lo, s_hi, g_hi)
-        dense_output(y, y1, K, s, ys, n)
+        if method == METHOD_DOPRI5:
+            dopri5_dense(y, y1, K, h, s, ys, n)
+        else:
+            dense_output(y, y1, K, s, ys, n)
         evaluate(t + s * h, ys, p, stage, mode, fs, aux, paper)
         event_functions(t + s * h, ys, p, stage, aux, g, paper)
+        evals += 1
+        if abs(g[ev]) <= tol_g and not (strict and g[ev] >= 0.0):
+            return s * h, evals
         s_lo, g_lo, s_hi, g_hi, side = _illinois_update(s, g[ev], s_lo, g_lo, s_hi, g_hi, side,
                                                         strict)
-    return s_hi * h
+    return s_hi * h, evals
 
 
 @njit(cache=True, error_model="numpy")
@@ -174,9 +195,7 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
     ys = np.zeros(n)  # zeros: states past state_count(p) are never stepped
     fs = np.zeros(n)
     g = np.empty(N_EVENTS)
-    # located to 1e-10 of the event's natural size, tighter for tight
-    # tolerances (a convergence study must not see the location error)
-    tol_g = (1e-14 if method == METHOD_RK4 else min(1e-10, 1e-3 * rtol)) * event_scale(p, ev)
+    tol_g = _location_tolerance(method, ev, p, rtol)
     tol_s = 1e-14 * max(1.0, t) + 1e-15
     s_lo, s_hi = 0.0, h
     trials = 0
@@ -230,9 +249,20 @@ def _rest_tolerance(p, aux):
 
 
 @njit(cache=True, error_model="numpy")
+def _copy(dst, src):
+    """dst[i] = src[i] for every i of src, as a plain loop (an array
+    assignment would compile numba's broadcast checks and their error
+    messages: about 3 s of the cold compile)."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@njit(cache=True, error_model="numpy")
 def _grow(arr, n_new):
     out = np.empty((n_new,) + arr.shape[1:], dtype=arr.dtype)
-    out[: arr.shape[0]] = arr
+    flat, old = out.reshape(-1), arr.reshape(-1)
+    for i in range(old.shape[0]):
+        flat[i] = old[i]
     return out
 
 
@@ -255,7 +285,7 @@ def _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, code, t, y, mode):
     if n_ev < ev_code.shape[0]:
         ev_code[n_ev] = code
         ev_t[n_ev] = t
-        ev_y[n_ev] = y
+        _copy(ev_y[n_ev], y)
         ev_mode[n_ev] = mode
         n_ev += 1
     return n_ev
@@ -344,7 +374,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     acc[ACC_E0] = total_energy(y, p, paper)
     _accumulate(acc, y, aux, stage, p, paper)
     T_out[0] = t
-    Y_out[0] = y
+    _copy(Y_out[0], y)
     stage_out[0] = stage
     mode_out[0] = mode
     n_out = 1
@@ -357,6 +387,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     auto = method == METHOD_AUTO
     if auto:
         method = METHOD_DOPRI5
+    err_old = 1e-4  # error of the last accepted step (DOPRI5's PI control)
     n_stiff = 0  # DOPRI5 steps that looked stiff (auto), see dopri5_stiffness
     n_calm = 0
     step_evals, order = _method_constants(method)
@@ -423,7 +454,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 break
             if method == METHOD_DOPRI5:
                 # first same as last: its 7th stage was f (and aux) at y1
-                f1[:] = K[6]
+                _copy(f1, K[6])
             else:
                 evaluate(t + h_try, y1, p, stage, mode, f1, aux, paper)
                 nfev += 1
@@ -446,12 +477,15 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 if falls or (i == EV_BREAKAWAY and g0[i] == 0.0 and g1[i] < 0.0):
                     ev_found[n_found] = i
                     s_guess[n_found] = -1.0
-                    if method == METHOD_RODAS4:
-                        s_guess[n_found] = _dense_guess(
-                            i, t, y, y1, h_try, g0[i], g1[i], p, stage, mode, K, K[6], K[7],
-                            aux, g1.copy(), paper,
+                    if method == METHOD_RODAS4 or method == METHOD_DOPRI5:
+                        # scratch rows the step's dense output does not use
+                        row = 6 if method == METHOD_RODAS4 else 9
+                        s_guess[n_found], evals = _dense_guess(
+                            method, i, t, y, y1, h_try, g0[i], g1[i], p, stage, mode, K, K[row],
+                            K[row + 1], aux, g1.copy(), _location_tolerance(method, i, p, rtol),
+                            paper,
                         )
-                        nfev += 20
+                        nfev += evals
                     n_found += 1
             s_ev = h_try
             for k in range(n_found):
@@ -468,7 +502,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 nfev += step_evals
                 h_try = s_ev
             t = t + h_try
-            y[:] = y1
+            _copy(y, y1)
             n_acc += 1
             need_jac = True
             if method != METHOD_RK4 and ev < 0:
@@ -476,14 +510,23 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 # the error constant is changing there, and growing at once
                 # was rejected again, ~1,000-fold, on the approach to a kink
                 grow = 1.0 if rejected else 5.0
-                h = h_try * min(grow, max(0.2, 0.9 * max(err, 1e-10) ** (-1.0 / order)))
+                fac = 0.9 * max(err, 1e-10) ** (-1.0 / order)
+                if method == METHOD_DOPRI5:
+                    # PI control (Gustafsson; the beta of Hairer & Wanner's
+                    # DOPRI5): the last accepted error damps the growth, so a
+                    # step limited by stability does not oscillate about its
+                    # limit with a rejection every few steps
+                    fac = 0.9 * max(err, 1e-10) ** (PI_BETA * 0.75 - 1.0 / order) * (
+                        err_old ** PI_BETA)
+                    err_old = max(err, 1e-4)
+                h = h_try * min(grow, max(0.2, fac))
             rejected = False
             if auto and n_stiff >= STIFF_STEPS and method == METHOD_DOPRI5:
                 method = METHOD_RODAS4  # stiff from here on (auto)
                 step_evals, order = _method_constants(method)
             if record:
                 T_out[n_out] = t
-                Y_out[n_out] = y
+                _copy(Y_out[n_out], y)
                 stage_out[n_out] = stage
                 mode_out[n_out] = mode
                 n_out += 1
@@ -532,7 +575,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 n_ev = _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, ev, t, y, mode)
             if record and stage != P.STAGE_SEPARATED:
                 T_out[n_out] = t
-                Y_out[n_out] = y
+                _copy(Y_out[n_out], y)
                 stage_out[n_out] = stage
                 mode_out[n_out] = mode
                 n_out += 1
@@ -541,8 +584,8 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
         if ev < 0:
             # a plain step: f, aux and g at the new point were computed for
             # the event search
-            f0[:] = f1
-            g0[:] = g1
+            _copy(f0, f1)
+            _copy(g0, g1)
         else:
             evaluate(t, y, p, stage, mode, f0, aux, paper)
             nfev += 1
@@ -571,7 +614,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 need_jac = True
     if not record:
         T_out[0] = t
-        Y_out[0] = y
+        _copy(Y_out[0], y)
         stage_out[0] = stage
         mode_out[0] = mode
     return (

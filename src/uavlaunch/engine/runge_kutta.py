@@ -89,3 +89,29 @@ def dopri5_stiffness(K, h, p, n):
         num += ((K[6, i] - K[5, i]) / sc) ** 2
         den += (h * dy / sc) ** 2
     return h * math.sqrt(num / den) if den > 0.0 else 0.0
+
+
+# dense output of DOPRI5 (order 4; Hairer, Norsett & Wanner, Solving ODEs I,
+# section II.6, after Shampine): the coefficients d_j of their code's CONTD5
+_D1 = -12715105075.0 / 11282082432.0
+_D3 = 87487479700.0 / 32700410799.0
+_D4 = -10690763975.0 / 1880347072.0
+_D5 = 701980252875.0 / 199316789632.0
+_D6 = -1453857185.0 / 822651844.0
+_D7 = 69997945.0 / 29380423.0
+
+
+@njit(cache=True, error_model="numpy")
+def dopri5_dense(y0, y1, K, h, s, out, n):
+    """State at the fraction s in [0, 1] of the last DOPRI5 step from y0 to
+    y1 with stages K[0..6] (K[6] = f at y1), for the first n states:
+    y0 + s (r2 + (1 - s) (r3 + s (r4 + (1 - s) r5))) with r2 = y1 - y0,
+    r3 = h k1 - r2, r4 = r2 - h k7 - r3, r5 = h sum_j d_j k_j."""
+    u = 1.0 - s
+    for i in range(n):
+        r2 = y1[i] - y0[i]
+        r3 = h * K[0, i] - r2
+        r4 = r2 - h * K[6, i] - r3
+        r5 = h * (_D1 * K[0, i] + _D3 * K[2, i] + _D4 * K[3, i] + _D5 * K[4, i]
+                  + _D6 * K[5, i] + _D7 * K[6, i])
+        out[i] = y0[i] + s * (r2 + u * (r3 + s * (r4 + u * r5)))
