@@ -1,7 +1,8 @@
 """Throughput and memory of the batch path, ``uavlaunch.engine.batch.simulate_designs``,
 on random designs of the reference launcher: payload mass uniform in 5..45 kg,
 tank gauge pressure in 4..12 bar, valve effective area in 2..8 cm^2 (fixed
-seed). 10^4 designs on all cores (best of 3) and on one thread (best of 2, for
+seed), at the default method and accuracy (the example's pinned method and
+tolerances removed). 10^4 designs on all cores (best of 3) and on one thread (best of 2, for
 the parallel speed-up), then 10^5 designs on all cores (one run). Times are
 best-of-N (minimum) wall times of the whole call (packing, the compiled
 prange kernel, the DataFrame), measured in this process; the machine is
@@ -24,7 +25,7 @@ import tracemalloc
 
 import numba
 import numpy as np
-from _common import reference_launcher
+from _common import default_accuracy_launcher
 from _timing import best_of
 
 from uavlaunch.engine.batch import simulate_designs
@@ -65,7 +66,7 @@ def traced(fn, repeat=1):
 
 
 def main():
-    launcher = reference_launcher()
+    launcher = default_accuracy_launcher()
     threads = numba.get_num_threads()
     simulate_designs(launcher, designs(64))  # load or compile the kernel first
     print(f"numba threads: {threads} (machine: {numba.config.NUMBA_NUM_THREADS} cores); "

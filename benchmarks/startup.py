@@ -7,7 +7,7 @@ measured in the same run:
   (``UAVLAUNCH_FULL_CACHE_LOAD=1``: its registries refreshed first, see
   ``uavlaunch.startup.light_cache_loads``) for comparison;
 * import only: ``python -c "import uavlaunch.cli.main"`` (best of N);
-* cold: the same run with an empty cache folder (UAVLAUNCH_CACHE_DIR set to a
+* cold: the same run with an empty cache folder (NUMBA_CACHE_DIR set to a
   fresh temporary directory), i.e. the one-time compile (one run; pass
   ``--no-cold`` to skip it).
 
@@ -70,12 +70,14 @@ def main(argv):
           f"({t_full / t_pass:.1f} x python -c pass)")
     if cold:
         with tempfile.TemporaryDirectory() as cache:
-            env = dict(os.environ, UAVLAUNCH_CACHE_DIR=cache)
+            env = dict(os.environ, NUMBA_CACHE_DIR=cache)
             t_cold, res = cpu_of(run, env)
         told = "compiling the simulation core" in res.stderr
+        if not told:  # no compile happened: the figure would not be a cold start
+            sys.exit("the cold run did not compile (no notice on stderr): cache not emptied")
         print(f"  uavlaunch run (empty cache: compile) {t_cold:6.2f} s   (target <= "
               f"{COLD_TARGET} s: {'met' if t_cold <= COLD_TARGET else 'NOT met'}; notice on "
-              f"stderr: {'yes' if told else 'NO'})")
+              "stderr: yes)")
 
 
 if __name__ == "__main__":
