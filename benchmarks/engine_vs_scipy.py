@@ -17,7 +17,8 @@ from _timing import best_of
 from lsoda_reference import lsoda_launch
 
 from uavlaunch import simulate
-from uavlaunch.config.accuracy import tolerances
+from uavlaunch.config.accuracy import fast_tolerances, tolerances
+from uavlaunch.engine.fast_pass import solve
 from uavlaunch.engine.integrators import (
     METHOD_AUTO,
     METHOD_DOPRI5,
@@ -61,12 +62,20 @@ def main():
           f"Rodas4 rtol 1e-12 differs by {abs(v_chk - v_ref):.1e} m/s")
     print("all times: best (minimum) wall time of N repeats, this process, this machine\n")
 
-    # (a) the compiled engine at the default accuracy
+    # (a) the compiled engine at the default accuracy, as simulate() solves it:
+    # the fast pass first (engine/fast_pass.py), again at rtol if it does not stand
     rd, ad = tolerances("auto", "default")
-    t_eng, out = best_of(lambda: run(METHOD_AUTO, rd, ad, 1e-6), 200)
-    print(f"(a) engine 'auto', accuracy 'default' (rtol {rd:g}, atol {ad:g}; best of 200): "
+    fast = fast_tolerances("auto", "default")
+    rest = (1e-6, t_max, max_steps, False, False, np.inf, paper)
+    t_eng, (out, (rf, af), kept) = best_of(
+        lambda: solve(p, METHOD_AUTO, (rd, ad), fast, rest), 200)
+    print(f"(a) engine 'auto', accuracy 'default' (rtol {rd:g}, atol {ad:g}; fast pass rtol "
+          f"{fast[0]:g}, {'its answer stood' if kept else 'solved again'}; best of 200): "
           f"{t_eng * 1e6:8.1f} us, {out[9]} steps, {out[10]} rejected, {out[11]} f-evals, "
           f"|dv/v| = {abs(v_of(out) / v_ref - 1):.1e}")
+    t_one, out1 = best_of(lambda: run(METHOD_AUTO, rd, ad, 1e-6), 200)
+    print(f"    without the fast pass (rtol {rd:g} at once; best of 200): {t_one * 1e6:8.1f} us, "
+          f"{out1[9]} steps, |dv/v| = {abs(v_of(out1) / v_ref - 1):.1e}")
     rr, ar = tolerances("rodas4", "default")
     t_ro, out_ro = best_of(lambda: run(METHOD_RODAS4, rr, ar, 1e-6), 200)
     print(f"    Rodas4 alone, accuracy 'default' (rtol {rr:g}; best of 200): "

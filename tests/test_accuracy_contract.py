@@ -20,7 +20,14 @@ import pytest
 
 from uavlaunch import load_config
 from uavlaunch.config import ConfigError
-from uavlaunch.config.accuracy import ACCURACY_LEVELS, ATOL_RATIO, MEASURED, tolerances
+from uavlaunch.config.accuracy import (
+    ACCURACY_LEVELS,
+    ATOL_RATIO,
+    MEASURED,
+    MEASURED_FAST,
+    fast_tolerances,
+    tolerances,
+)
 from uavlaunch.engine.batch import simulate_designs
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -95,3 +102,73 @@ def test_out_of_range_accuracy_is_a_config_error(bad):
     base = design_set(2)["isentropic"][0]
     with pytest.raises(ConfigError, match="solver.accuracy"):
         base.replace("solver.accuracy", bad)
+
+
+# --------------------------------------------------------------------------
+# the fast pass (engine/fast_pass.py)
+
+
+def test_fast_pass_answer_stands_for_a_stroke_end_launch_and_keeps_the_promise():
+    from uavlaunch import simulate
+
+    base = design_set(2)["isentropic"][0]  # the reference launcher at the default accuracy
+    result = simulate(base)
+    assert result.solver["fast_pass"] is True
+    assert result.summary.separation_reason == "stroke-end"
+    fast = fast_tolerances("auto", "default")
+    assert (result.solver["rtol"], result.solver["atol"]) == fast
+    assert fast[0] > tolerances("auto", "default")[0]
+    reference = simulate(base.replace_many({"solver.method": "rodas4", "solver.rtol": 1e-12,
+                                            "solver.atol": 1e-14}))
+    error = abs(result.summary.launch_velocity / reference.summary.launch_velocity - 1.0)
+    assert error <= ACCURACY_LEVELS["default"]
+
+
+def test_a_deceleration_launch_is_solved_again_at_the_accuracy_tolerances():
+    from uavlaunch import simulate
+
+    base, changes = design_set(40)["iso6358"]
+    i = 0  # the first ISO 6358 design of the set separates by deceleration
+    launcher = base.replace_many({k: float(v[i]) for k, v in changes.items()})
+    result = simulate(launcher)
+    assert result.summary.separation_reason == "deceleration"
+    assert result.solver["fast_pass"] is False
+    assert (result.solver["rtol"], result.solver["atol"]) == tolerances("auto", "default")
+    # tolerances given by hand: no fast pass
+    pinned = simulate(launcher.replace("solver.rtol", 1e-8))
+    assert pinned.solver["fast_pass"] is None
+
+
+def test_fast_pass_rule():
+    from uavlaunch.engine.fast_pass import FAST_MARGIN, accepted
+    from uavlaunch.engine.integrators import ACC_MIN_DECEL, ACC_SEP_EVENT, N_ACC
+    from uavlaunch.physics import params as P
+    from uavlaunch.physics.dynamics import EV_DECELERATION, EV_RAIL_END, EV_STROKE_END
+    from uavlaunch.physics.packing import pack
+
+    p = pack(design_set(2)["isentropic"][0])
+    scale = p[P.G] + 1.0
+
+    def acc(event, margin):
+        a = np.zeros(N_ACC)
+        a[ACC_SEP_EVENT], a[ACC_MIN_DECEL] = event, margin * scale
+        return a
+
+    assert accepted(0, acc(EV_STROKE_END, 2 * FAST_MARGIN), p)
+    assert accepted(0, acc(EV_RAIL_END, 2 * FAST_MARGIN), p)
+    assert not accepted(0, acc(EV_STROKE_END, 0.5 * FAST_MARGIN), p)  # near a deceleration
+    assert not accepted(0, acc(EV_DECELERATION, 0.0), p)
+    assert not accepted(2, acc(EV_STROKE_END, 2 * FAST_MARGIN), p)  # did not separate
+    # vectorised over a batch
+    rows = np.stack([acc(EV_STROKE_END, 1.0), acc(EV_DECELERATION, 1.0)])
+    batch = accepted(np.array([0, 0]), rows, np.stack([p, p]))
+    assert batch.tolist() == [True, False]
+
+
+def test_fast_tolerances_come_from_their_own_table_with_margin():
+    for method, table in MEASURED_FAST.items():
+        for name, target in ACCURACY_LEVELS.items():
+            fast = fast_tolerances(method, name)
+            assert fast is not None and fast[0] > tolerances(method, name)[0]
+            assert dict(table)[fast[0]] * 2.0 <= target
+            assert fast[1] == pytest.approx(fast[0] * ATOL_RATIO, rel=1e-12)

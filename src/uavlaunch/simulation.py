@@ -14,7 +14,10 @@ import time
 import numpy as np
 
 from .config import NO_VALUE, ConfigError, Launcher
+from .config.accuracy import fast_tolerances
 from .engine.accuracy_check import CHECK_FACTOR, CHECK_FLOOR, needs_check, relative_change
+from .engine.fast_pass import solve as solve_at_accuracy
+from .engine.fast_pass import uses_fast_pass
 from .engine.integrators import (
     ACC_T_BREAK,
     ACC_T_STICK,
@@ -215,8 +218,11 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
     paper = variant_of(p)  # the lean compiled path when every option is off
     args = (p, method, rtol, atol, h0, t_max, s.max_steps, t_end is not None, True, h_max, paper)
     loaded = prepare(integrate, *args)  # a first call loads or compiles: not solver time
+    fast = None
+    if t_end is None and uses_fast_pass(paper, method, s.rtol is not None or s.atol is not None):
+        fast = fast_tolerances(s.method, s.accuracy)
     wall = time.perf_counter()
-    out = integrate(*args)
+    out, (rtol, atol), fast_kept = solve_at_accuracy(p, method, (rtol, atol), fast, args[4:])
     wall = time.perf_counter() - wall
     _raise_if_failed(out)
     check = None
@@ -255,6 +261,7 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
         "rtol": rtol,
         "atol": atol,
         "accuracy_check": check,
+        "fast_pass": fast_kept,  # None: not used; True: its answer stood; False: solved again
     }
     return build_result(
         launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_y, ev_mode, acc,

@@ -46,6 +46,31 @@ MEASURED = {
 }
 
 
+# The fast pass (engine/fast_pass.py): (rtol, measured max relative error
+# over the designs whose fast-pass answer stands: separated at the end of
+# the stroke or rail, clear of a separation by deceleration), by method,
+# atol = rtol x ATOL_RATIO; benchmarks/accuracy.py, same 1,000 designs (502
+# of them stand at every rtol listed). Every listed rtol kept the
+# reference's separation cause on those designs; the error is 0.3-0.8 x rtol.
+MEASURED_FAST = {
+    "auto": (
+        (1e-09, 7.59e-10), (3e-09, 1.98e-09), (1e-08, 5.8e-09), (3e-08, 1.52e-08),
+        (1e-07, 3.92e-08), (3e-07, 8.68e-08), (1e-06, 2.81e-07), (2e-06, 7.21e-07),
+        (3e-06, 1.35e-06),
+    ),
+    "rodas4": (
+        (1e-09, 1.83e-10), (3e-09, 5.66e-10), (1e-08, 2.48e-09), (3e-08, 8.88e-09),
+        (1e-07, 3.12e-08), (3e-07, 8.57e-08), (1e-06, 2.84e-07), (2e-06, 5.49e-07),
+        (3e-06, 8.34e-07),
+    ),
+    "dopri5": (
+        (1e-09, 7.59e-10), (3e-09, 1.98e-09), (1e-08, 5.8e-09), (3e-08, 1.52e-08),
+        (1e-07, 3.92e-08), (3e-07, 8.68e-08), (1e-06, 2.71e-07), (2e-06, 7.21e-07),
+        (3e-06, 1.35e-06),
+    ),
+}
+
+
 def target_error(accuracy: str | float) -> float:
     """The promised maximum relative error of a named or numeric accuracy."""
     return ACCURACY_LEVELS[accuracy] if isinstance(accuracy, str) else float(accuracy)
@@ -59,4 +84,16 @@ def tolerances(method: str, accuracy: str | float) -> tuple[float, float]:
     target = target_error(accuracy)
     fitting = [rtol for rtol, worst in table if worst * SAFETY <= target]
     rtol = max(fitting) if fitting else min(rtol for rtol, _ in table)
+    return rtol, float(f"{rtol * ATOL_RATIO:.12g}")
+
+
+def fast_tolerances(method: str, accuracy: str | float) -> tuple[float, float] | None:
+    """(rtol, atol) of the fast pass of ``accuracy`` with ``method``, or None
+    when no measured rtol looser than the accuracy's own meets it."""
+    table = MEASURED_FAST.get(method if method in MEASURED_FAST else "auto", ())
+    target = target_error(accuracy)
+    fitting = [rtol for rtol, worst in table if worst * SAFETY <= target]
+    if not fitting or max(fitting) <= tolerances(method, accuracy)[0]:
+        return None
+    rtol = max(fitting)
     return rtol, float(f"{rtol * ATOL_RATIO:.12g}")

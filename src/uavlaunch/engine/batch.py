@@ -17,13 +17,14 @@ import numpy as np
 import pandas as pd
 from numba import njit, prange
 
-from ..config.accuracy import SAFETY, target_error
+from ..config.accuracy import SAFETY, fast_tolerances, target_error
 from ..physics import params as P
 from ..physics.dynamics import GEOM_OK, geometry_check
 from ..physics.packing import check_ranges, pack_values, vary
 from ..physics.variant import variant_of
 from ..startup import watch_compiles
 from .accuracy_check import CHECK_FACTOR, CHECK_FLOOR, needs_check, relative_change
+from .fast_pass import accepted, uses_fast_pass
 from .integrators import (
     ACC_E0,
     ACC_E_END,
@@ -160,8 +161,18 @@ def simulate_designs(launcher, changes: Mapping[str, np.ndarray] | None = None, 
     h0 = s.dt if s.method == "rk4" else min(1e-6, s.t_max)
     rtol, atol = s.tolerances()
     paper = variant_of(Pm)
-    status, steps, acc, Y0, Y1 = run_batch(Pm, method, rtol, atol, h0, s.t_max,
-                                           s.max_steps, audit_limit(s), paper)
+    pinned = s.rtol is not None or s.atol is not None
+    fast = fast_tolerances(s.method, s.accuracy) if uses_fast_pass(paper, method, pinned) else None
+    if fast is None:
+        status, steps, acc, Y0, Y1 = run_batch(Pm, method, rtol, atol, h0, s.t_max,
+                                               s.max_steps, audit_limit(s), paper)
+    else:  # engine/fast_pass.py: all at the looser tolerances, the rest again
+        status, steps, acc, Y0, Y1 = run_batch(Pm, method, fast[0], fast[1], h0, s.t_max,
+                                               s.max_steps, audit_limit(s), paper)
+        again = ~accepted(status, acc, Pm)
+        if again.any():
+            status[again], steps[again], acc[again], _, Y1[again] = run_batch(
+                Pm[again], method, rtol, atol, h0, s.t_max, s.max_steps, audit_limit(s), paper)
     if s.rtol is None and needs_check(paper, method, False):
         _check_accuracy(Pm, status, steps, acc, Y1, method, rtol, atol, h0, s, paper)
     cols, _, _ = summary_columns(Pm, Y0, Y1, acc)

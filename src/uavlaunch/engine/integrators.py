@@ -93,7 +93,8 @@ ACC_E0 = 8           # total energy at t = 0 [J]
 ACC_E_END = 9        # total energy at the end [J]
 ACC_MAX_DE = 10      # max |E(t) - E(0)| over the stored points [J]
 ACC_T_STICK = 11     # first time the sliding shuttle came to rest (NaN if never) [s]
-N_ACC = 12
+ACC_MIN_DECEL = 12   # least margin a - a_free of the deceleration event past the peak [m/s^2]
+N_ACC = 13
 
 
 @njit(cache=True, error_model="numpy")
@@ -270,6 +271,8 @@ def _grow(arr, n_new):
 def _accumulate(acc, y, aux, stage, p, paper):
     """Fold one stored point into the summary accumulators."""
     if stage == P.STAGE_SLIDING:
+        if aux[P.AX_A] < acc[ACC_PEAK_A]:  # past the peak: how near a separation by deceleration
+            acc[ACC_MIN_DECEL] = min(acc[ACC_MIN_DECEL], aux[P.AX_A] - aux[P.AX_AFREE])
         acc[ACC_PEAK_A] = max(acc[ACC_PEAK_A], aux[P.AX_A])
         acc[ACC_MAX_FRICTION] = max(acc[ACC_MAX_FRICTION], aux[P.AX_F1] + aux[P.AX_F2])
     acc[ACC_PEAK_PULL] = max(acc[ACC_PEAK_PULL], aux[P.AX_TCABLE])
@@ -346,6 +349,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     acc[ACC_T_SEP] = np.nan
     acc[ACC_T_STICK] = np.nan
     acc[ACC_SEP_EVENT] = -1.0
+    acc[ACC_MIN_DECEL] = np.inf
 
     y = initial_state(p)
     t = 0.0
