@@ -3,14 +3,18 @@ field; each design must either succeed with its energy audit closed or
 report its failure cause in the ``status`` column, with no NaN in a
 successful row and no number in a failed one.
 
-    python benchmarks/robustness.py [N]        (default N = 100000)
+    python benchmarks/robustness.py [N] [--default-accuracy]
+
+N defaults to 100000. The base is the example with its pinned Rodas4
+tolerances; ``--default-accuracy`` removes them, so the default method and
+accuracy apply (with the fast pass of engine/fast_pass.py).
 """
 
 import sys
 import time
 
 import numpy as np
-from _common import reference_launcher
+from _common import default_accuracy_launcher, reference_launcher
 
 from uavlaunch.engine.batch import simulate_designs
 from uavlaunch.engine.summary import SUMMARY_KEYS
@@ -45,8 +49,11 @@ def wide_designs(n, seed=2026):
 
 
 def main():
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 100_000
-    base = reference_launcher().replace("solver.t_max", 5.0)
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    n = int(args[0]) if args else 100_000
+    launcher = (default_accuracy_launcher() if "--default-accuracy" in sys.argv
+                else reference_launcher())
+    base = launcher.replace("solver.t_max", 5.0)
     designs = wide_designs(n)
     t0 = time.perf_counter()
     df = simulate_designs(base, designs)

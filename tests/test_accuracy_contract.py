@@ -122,6 +122,9 @@ def test_fast_pass_answer_stands_for_a_stroke_end_launch_and_keeps_the_promise()
                                             "solver.atol": 1e-14}))
     error = abs(result.summary.launch_velocity / reference.summary.launch_velocity - 1.0)
     assert error <= ACCURACY_LEVELS["default"]
+    from uavlaunch.results.report import summary_text
+
+    assert f"Fast pass: its answer stood (rtol {fast[0]:.3g})" in summary_text(result)
 
 
 def test_a_deceleration_launch_is_solved_again_at_the_accuracy_tolerances():
@@ -134,6 +137,9 @@ def test_a_deceleration_launch_is_solved_again_at_the_accuracy_tolerances():
     assert result.summary.separation_reason == "deceleration"
     assert result.solver["fast_pass"] is False
     assert (result.solver["rtol"], result.solver["atol"]) == tolerances("auto", "default")
+    from uavlaunch.results.report import summary_text
+
+    assert "Fast pass: not for this launch, solved again at rtol 1e-08" in summary_text(result)
     # tolerances given by hand: no fast pass
     pinned = simulate(launcher.replace("solver.rtol", 1e-8))
     assert pinned.solver["fast_pass"] is None

@@ -88,6 +88,11 @@ def summary_text(result) -> str:
         f"Solver: {st['method']}, {st['steps']} steps ({st['rejected_steps']} rejected), "
         f"{st['wall_time'] * 1e3:.3g} ms"
     )
+    fast = st.get("fast_pass")
+    if fast is not None:
+        lines.append(
+            f"Fast pass: its answer stood (rtol {st['rtol']:.3g})" if fast else
+            f"Fast pass: not for this launch, solved again at rtol {st['rtol']:.3g}")
     check = st.get("accuracy_check")
     if check and check["estimate"] is not None:
         lines.append(
