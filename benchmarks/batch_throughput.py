@@ -78,6 +78,12 @@ def main():
     ok4 = (df4["status"] == "ok").mean()
     print(f"10^4 designs, {threads} threads (best of 3):  {t4:6.2f} s, "
           f"{1e4 / t4:8.0f} launches/s, {ok4:.1%} ok, mean {df4['steps'].mean():.0f} steps")
+    rtol, atol = launcher.solver.tolerances()
+    one_pass = launcher.replace_many({"solver.rtol": rtol, "solver.atol": atol})
+    t4_one, df4_one = best_of(lambda: simulate_designs(one_pass, ch4), 3)
+    print(f"10^4 designs, the same tolerances in one pass (rtol {rtol:g} by hand, no fast pass; "
+          f"best of 3): {t4_one:6.2f} s, {1e4 / t4_one:8.0f} launches/s, mean "
+          f"{df4_one['steps'].mean():.0f} steps; fast pass {t4_one / t4:.2f}x faster")
     _, t4_traced, peak4 = traced(lambda: simulate_designs(launcher, ch4))
     rss4 = max_rss_mb()
     print(f"10^4 designs, {threads} threads, tracemalloc on (1 run): {t4_traced:6.2f} s "

@@ -21,27 +21,16 @@ Used by benchmarks/accuracy.py (the full measurement, 1,000+ designs) and
 by tests/test_accuracy_contract.py (a small subset in CI).
 """
 
-from pathlib import Path
-
 import numpy as np
+from _common import default_accuracy_launcher
 
-from uavlaunch import load_config
-
-ROOT = Path(__file__).resolve().parents[1]
 SEED = 20261215
 
 
 def base_launchers():
     """{valve law: base launcher at the default method and accuracy (the
     example's pinned method and tolerances removed)}."""
-    pl40 = load_config(ROOT / "examples" / "pl40_class.toml")
-    data = pl40.model_dump(exclude_none=True)
-    data["solver"].pop("method", None)
-    data["solver"].pop("rtol", None)
-    data["solver"].pop("atol", None)
-    from uavlaunch.config.launcher import launcher_from_dict
-
-    base = launcher_from_dict(data).replace(
+    base = default_accuracy_launcher().replace(
         "payload.parts", [{"name": "dummy", "mass": 10.0, "cg": [0.20, 0.25]}])
     iso = base.replace_many({"valve.sonic_conductance": 8e-9, "valve.critical_ratio": 0.3})
     return {"isentropic": base, "iso6358": iso}

@@ -67,7 +67,7 @@ def main():
     rd, ad = tolerances("auto", "default")
     fast = fast_tolerances("auto", "default")
     rest = (1e-6, t_max, max_steps, False, False, np.inf, paper)
-    t_eng, (out, (rf, af), kept) = best_of(
+    t_eng, (out, _, kept) = best_of(
         lambda: solve(p, METHOD_AUTO, (rd, ad), fast, rest), 200)
     print(f"(a) engine 'auto', accuracy 'default' (rtol {rd:g}, atol {ad:g}; fast pass rtol "
           f"{fast[0]:g}, {'its answer stood' if kept else 'solved again'}; best of 200): "
@@ -127,7 +127,8 @@ def main():
           f"|dv| = {abs(v_of(out_dp) - v_ref):.1e} m/s")
 
     t_sim, _ = best_of(lambda: simulate(launcher), 20)
-    print(f"    full simulate() (records the series, builds the result; best of 20): "
+    print(f"    full simulate() of the example (pinned tolerances: with its accuracy check; "
+          f"records the series, builds the result; best of 20): "
           f"{t_sim * 1e3:.2f} ms")
 
     print()

@@ -75,6 +75,16 @@ def main():
                   f"{small:.2f} s")
             print(f"  {rate:,.0f} cases/s, process start excluded (target >= {TARGET_RATE:,.0f}: "
                   f"{'met' if rate >= TARGET_RATE else 'NOT met'}, {rate / TARGET_RATE:.2f} of it)")
+            # reference: the accuracy's own tolerances given by hand, in one pass (no fast pass)
+            from uavlaunch.config.accuracy import tolerances
+
+            rtol, atol = tolerances("auto", "default")
+            one = ("--set", f"solver.rtol={rtol:g}", "--set", f"solver.atol={atol:g}")
+            wall1 = min(sweep(config, tmp / f"o{i}", 200, 100, one)[0]
+                        for i in range(args.repeat))
+            rate1 = 20_000 / (wall1 - small)
+            print(f"  the same tolerances in one pass (rtol {rtol:g} by hand, no fast pass): "
+                  f"{rate1:,.0f} cases/s; the fast pass is {rate / rate1:.2f}x faster")
         print("peak memory of a CLI sweep (rtol 1e-4, chunks of 2,000 cases):")
         for n in (int(c) for c in args.cases.split(",")):
             masses = 1000

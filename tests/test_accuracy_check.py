@@ -47,15 +47,30 @@ def weak_all_options():
         {**ALL_ON, "valve.effective_area": 5.6234e-6})
 
 
+@pytest.mark.parametrize("method", ["auto", "rodas4", "dopri5"])
 @pytest.mark.parametrize("accuracy", ["default", "tight"])
-def test_all_options_on_keep_the_promise(weak_all_options, accuracy):
-    launcher = weak_all_options.replace("solver.accuracy", accuracy)
+def test_all_options_on_keep_the_promise(weak_all_options, accuracy, method):
+    # unchecked, Rodas4 missed "default" here (3.2e-6) and DOPRI5 too (1.5e-6)
+    launcher = weak_all_options.replace_many({"solver.accuracy": accuracy,
+                                              "solver.method": method})
     result = simulate(launcher)
     reference = simulate(weak_all_options.replace_many(REFERENCE))
     assert _relative_error(result, reference) <= ACCURACY_LEVELS[accuracy]
     check = result.solver["accuracy_check"]
     assert check["met"] and check["estimate"] * 2.0 <= ACCURACY_LEVELS[accuracy]
     assert not any("estimated error" in w for w in result.summary.warnings)
+
+
+def test_elastic_piston_is_controlled_on_the_scale_of_the_cable_stretch(weak_all_options):
+    # the reproducer: the example's pinned Rodas4 rtol = atol = 1e-8.
+    # With the stroke and the shuttle's speed scale for the piston's states the
+    # launch velocity was off by 9.4e-5; on the stretch's scale it is 1.4e-6 (about 100 x rtol, what
+    # atol = rtol gives on the paper model too, config/accuracy.py). 1e-5
+    # bounds that with room and fails on the old scale.
+    pinned = {"solver.method": "rodas4", "solver.rtol": 1e-8, "solver.atol": 1e-8}
+    result = simulate(weak_all_options.replace_many(pinned))
+    reference = simulate(weak_all_options.replace_many(REFERENCE))
+    assert _relative_error(result, reference) <= 1e-5
 
 
 def test_hand_given_tolerances_too_loose_for_the_launcher_say_so(weak_all_options):
@@ -77,9 +92,9 @@ def test_paper_model_at_an_accuracy_level_is_not_checked():
 
 
 def test_an_unconfirmable_accuracy_fails_the_run(weak_all_options, monkeypatch):
-    import uavlaunch.simulation as simulation
+    import uavlaunch.engine.accuracy_check as accuracy_check
 
-    monkeypatch.setattr(simulation, "CHECK_FLOOR", 1.0)  # no check solve is allowed
+    monkeypatch.setattr(accuracy_check, "CHECK_FLOOR", 1.0)  # no check solve is allowed
     with pytest.raises(SimulationError, match="accuracy check could not confirm"):
         simulate(weak_all_options)
 

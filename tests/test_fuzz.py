@@ -129,7 +129,7 @@ def check_accuracy(res, path: Path, sets: list[str] = ()) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # plausibility warnings of the mutated values
         solver = load_config(path, sets).solver
-    promise = ACCURACY_LEVELS["default"] if solver.rtol is not None else target_error(
+    promise = ACCURACY_LEVELS["default"] if solver.tolerances_given else target_error(
         solver.accuracy)
     ref = invoke(["run", path, "--format", "json",
                   *[a for s in sets for a in ("--set", s)], *REFERENCE_SETS])

@@ -14,8 +14,15 @@ import time
 import numpy as np
 
 from .config import NO_VALUE, ConfigError, Launcher
-from .config.accuracy import fast_tolerances
-from .engine.accuracy_check import CHECK_FACTOR, CHECK_FLOOR, needs_check, relative_change
+from .config.accuracy import SAFETY, fast_tolerances
+from .engine.accuracy_check import (
+    CHECK_FACTOR,
+    finer,
+    met,
+    needs_check,
+    promise,
+    relative_change,
+)
 from .engine.fast_pass import solve as solve_at_accuracy
 from .engine.fast_pass import uses_fast_pass
 from .engine.integrators import (
@@ -143,36 +150,34 @@ def _accuracy_check(out, s, rtol, atol, args):
     tolerances, the check's record for ``result.solver`` and the wall time
     of the reported solve when it is not the first (else None).
     """
-    from .config.accuracy import ACCURACY_LEVELS, SAFETY, target_error
-
-    pinned = s.rtol is not None
-    target = ACCURACY_LEVELS["default"] if pinned else target_error(s.accuracy)
+    pinned = s.tolerances_given
+    target = promise(s)
     wall = None
     while True:
-        if rtol / CHECK_FACTOR < CHECK_FLOOR:
+        level = finer(rtol, atol)
+        if level is None:
             estimate = None
             break
-        fine_args = (args[0], args[1], rtol / CHECK_FACTOR, atol / CHECK_FACTOR) + args[4:]
         t0 = time.perf_counter()
-        fine = integrate(*fine_args)
+        fine = integrate(args[0], args[1], *level, *args[4:])
         t1 = time.perf_counter() - t0
         if fine[8] != ST_SEPARATED:  # the finer solve failed: no estimate
             estimate = None
             break
         estimate = float(relative_change(*_answer(out), *_answer(fine)))
-        if estimate * SAFETY <= target or pinned:
+        if met(estimate, target) or pinned:
             break
-        out, rtol, atol, wall = fine, fine_args[2], fine_args[3], t1
+        out, (rtol, atol), wall = fine, level, t1
     check = {"estimate": estimate, "target": target, "limit": target / SAFETY,
              "check_rtol": rtol / CHECK_FACTOR,
-             "met": estimate is not None and estimate * SAFETY <= target,
+             "met": estimate is not None and bool(met(estimate, target)),
              "tightened": wall is not None}
     if estimate is None and not pinned:
         T, Y, stage = out[0], out[1], out[2]
         raise SimulationError(
             f"the accuracy check could not confirm the promised accuracy {target:.3g} "
             f"(solver.accuracy): the solve at rtol {rtol / CHECK_FACTOR:.3g} "
-            + ("would be below round-off" if rtol / CHECK_FACTOR < CHECK_FLOOR
+            + ("would be below round-off" if level is None
                else f"failed ({_STATUS_TEXT.get(int(fine[8]), fine[8])})")
             + "; set a looser solver.accuracy or give solver.rtol and solver.atol",
             float(T[-1]), STAGE_NAMES[int(stage[-1])], _state_dict(Y[-1]),
@@ -219,7 +224,7 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
     args = (p, method, rtol, atol, h0, t_max, s.max_steps, t_end is not None, True, h_max, paper)
     loaded = prepare(integrate, *args)  # a first call loads or compiles: not solver time
     fast = None
-    if t_end is None and uses_fast_pass(paper, method, s.rtol is not None or s.atol is not None):
+    if t_end is None and uses_fast_pass(paper, method, s.tolerances_given):
         fast = fast_tolerances(s.method, s.accuracy)
     wall = time.perf_counter()
     out, (rtol, atol), fast_kept = solve_at_accuracy(p, method, (rtol, atol), fast, args[4:])
@@ -227,7 +232,7 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
     _raise_if_failed(out)
     check = None
     if t_end is None and out[8] == ST_SEPARATED and needs_check(paper, method,
-                                                                 s.rtol is not None):
+                                                                 s.tolerances_given):
         out, rtol, atol, check, finer_wall = _accuracy_check(out, s, rtol, atol, args)
         wall = finer_wall or wall
     T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, n_acc, n_rej, nfev, acc = out

@@ -333,3 +333,10 @@ class Solver(_Section):
         if self.atol is not None:
             atol = self.atol
         return rtol, atol
+
+    @property
+    def tolerances_given(self) -> bool:
+        """True when rtol or atol is given by hand: the run is then used as
+        given, outside the measured accuracy contract (no fast pass; the
+        accuracy check reports its estimate but does not tighten)."""
+        return self.rtol is not None or self.atol is not None

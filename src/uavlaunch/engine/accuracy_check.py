@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..config.accuracy import ACCURACY_LEVELS, SAFETY, target_error
 from ..physics.variant import PAPER
 from .methods import METHOD_RK4
 
@@ -27,6 +28,27 @@ def needs_check(paper, method: int, pinned: bool) -> bool:
     """Whether a launch of this model variant, method and tolerance origin
     lies outside the measured contract (rk4 has no tolerances to tighten)."""
     return method != METHOD_RK4 and (paper is not PAPER or pinned)
+
+
+def promise(solver) -> float:
+    """The relative error a launch is held to: the promise of its
+    solver.accuracy, or the default one for tolerances given by hand."""
+    return ACCURACY_LEVELS["default"] if solver.tolerances_given else target_error(
+        solver.accuracy)
+
+
+def met(change, target):
+    """Whether a change of the answers keeps ``target`` with the contract's
+    factor SAFETY of margin (arrays or floats)."""
+    return change * SAFETY <= target
+
+
+def finer(rtol: float, atol: float) -> tuple[float, float] | None:
+    """The tolerances of the check solve after (rtol, atol), or None when
+    they would be below CHECK_FLOOR."""
+    if rtol / CHECK_FACTOR < CHECK_FLOOR:
+        return None
+    return rtol / CHECK_FACTOR, atol / CHECK_FACTOR
 
 
 def relative_change(v_a, t_a, v_b, t_b):

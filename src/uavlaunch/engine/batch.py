@@ -17,13 +17,13 @@ import numpy as np
 import pandas as pd
 from numba import njit, prange
 
-from ..config.accuracy import SAFETY, fast_tolerances, target_error
+from ..config.accuracy import fast_tolerances
 from ..physics import params as P
 from ..physics.dynamics import GEOM_OK, geometry_check
 from ..physics.packing import check_ranges, pack_values, vary
 from ..physics.variant import variant_of
 from ..startup import watch_compiles
-from .accuracy_check import CHECK_FACTOR, CHECK_FLOOR, needs_check, relative_change
+from .accuracy_check import finer, met, needs_check, promise, relative_change
 from .fast_pass import accepted, uses_fast_pass
 from .integrators import (
     ACC_E0,
@@ -108,13 +108,14 @@ def _check_accuracy(Pm, status, steps, acc, Y1, method, rtol, atol, h0, s, paper
     confirmed above CHECK_FLOOR (or whose finer solve fails) gets the status
     "accuracy" and no numbers. Only for tolerances from ``solver.accuracy``:
     a sweep with rtol and atol given by hand is not checked."""
-    target = target_error(s.accuracy)
+    target = promise(s)
     rows = np.flatnonzero(status == ST_SEPARATED)
     while rows.size:
-        if rtol / CHECK_FACTOR < CHECK_FLOOR:
+        level = finer(rtol, atol)
+        if level is None:
             status[rows] = ST_ACCURACY
             break
-        rtol, atol = rtol / CHECK_FACTOR, atol / CHECK_FACTOR
+        rtol, atol = level
         st_f, steps_f, acc_f, _, Y1_f = run_batch(Pm[rows], method, rtol, atol, h0, s.t_max,
                                                   s.max_steps, audit_limit(s), paper)
         ran = st_f == ST_SEPARATED
@@ -122,9 +123,9 @@ def _check_accuracy(Pm, status, steps, acc, Y1, method, rtol, atol, h0, s, paper
                                  Y1_f[:, P.S_V], acc_f[:, ACC_T_SEP])
         status[rows[~ran]] = ST_ACCURACY
         # not met (with the contract's margin): the finer solve is the answer
-        finer = ran & ~(change * SAFETY <= target)
-        rows = rows[finer]
-        steps[rows], acc[rows], Y1[rows] = steps_f[finer], acc_f[finer], Y1_f[finer]
+        not_met = ran & ~met(change, target)
+        rows = rows[not_met]
+        steps[rows], acc[rows], Y1[rows] = steps_f[not_met], acc_f[not_met], Y1_f[not_met]
 
 
 def simulate_designs(launcher, changes: Mapping[str, np.ndarray] | None = None, *,
@@ -161,19 +162,18 @@ def simulate_designs(launcher, changes: Mapping[str, np.ndarray] | None = None, 
     h0 = s.dt if s.method == "rk4" else min(1e-6, s.t_max)
     rtol, atol = s.tolerances()
     paper = variant_of(Pm)
-    pinned = s.rtol is not None or s.atol is not None
-    fast = fast_tolerances(s.method, s.accuracy) if uses_fast_pass(paper, method, pinned) else None
-    if fast is None:
-        status, steps, acc, Y0, Y1 = run_batch(Pm, method, rtol, atol, h0, s.t_max,
-                                               s.max_steps, audit_limit(s), paper)
-    else:  # engine/fast_pass.py: all at the looser tolerances, the rest again
-        status, steps, acc, Y0, Y1 = run_batch(Pm, method, fast[0], fast[1], h0, s.t_max,
-                                               s.max_steps, audit_limit(s), paper)
+    fast = None
+    if uses_fast_pass(paper, method, s.tolerances_given):
+        fast = fast_tolerances(s.method, s.accuracy)
+    first = fast or (rtol, atol)  # engine/fast_pass.py: all at its tolerances first
+    status, steps, acc, Y0, Y1 = run_batch(Pm, method, *first, h0, s.t_max, s.max_steps,
+                                           audit_limit(s), paper)
+    if fast is not None:  # the launches whose fast answer does not stand, again
         again = ~accepted(status, acc, Pm)
         if again.any():
             status[again], steps[again], acc[again], _, Y1[again] = run_batch(
                 Pm[again], method, rtol, atol, h0, s.t_max, s.max_steps, audit_limit(s), paper)
-    if s.rtol is None and needs_check(paper, method, False):
+    if not s.tolerances_given and needs_check(paper, method, False):
         _check_accuracy(Pm, status, steps, acc, Y1, method, rtol, atol, h0, s, paper)
     cols, _, _ = summary_columns(Pm, Y0, Y1, acc)
     no_sep = status == ST_NO_SEPARATION

@@ -6,6 +6,7 @@ import math
 from numba import njit
 
 from ..physics import params as P
+from ..physics.dynamics import piston_body_mass
 from ..physics.variant import on
 
 
@@ -26,8 +27,7 @@ def _cable_frequency(p):
     """Natural frequency of the piston on the elastic cable [rad/s]:
     sqrt(n^2 k / (eta m)), m the piston's body mass (model.md 11.5)."""
     n = p[P.RATIO]
-    m = p[P.M_PISTON] + n * n * p[P.M_CABLE_EQ] / p[P.ETA]
-    return math.sqrt(n * n * p[P.K_CABLE] / (p[P.ETA] * m))
+    return math.sqrt(n * n * p[P.K_CABLE] / (p[P.ETA] * piston_body_mass(p)))
 
 
 @njit(cache=True, error_model="numpy")
