@@ -11,8 +11,8 @@ comparing it with DOPRI5 at 1e-12 (an independent method, a different step
 sequence), printed first. A design counts only if the reference separates;
 every tolerance must give the same status for every design.
 
-    python benchmarks/accuracy.py            # 1,000 designs (about 1 minute)
-    python benchmarks/accuracy.py 2000       # more designs
+    python benchmarks/accuracy.py            # the full set: 1,500 designs (about 1 minute)
+    python benchmarks/accuracy.py 2000 1000  # more: 2,000 + 1,000 large ISO 6358 valves
 
 It ends with the tolerances solver.accuracy maps to, and checks that each
 promised accuracy holds on this set.
@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 import pandas as pd
-from design_set import design_set, separation_causes
+from design_set import FULL, design_set, separation_causes
 
 from uavlaunch.config.accuracy import ACCURACY_LEVELS, ATOL_RATIO, fast_tolerances, tolerances
 from uavlaunch.engine.batch import simulate_designs
@@ -111,17 +111,17 @@ def fast_pass_table(designs):
         print()
 
 
-def main(n=1000):
-    designs = design_set(n)
+def main(n=FULL["n"], large=FULL["large"]):
+    designs = design_set(n, large=large)
     run(design_set(4), "rodas4", 1e-8)  # compile / load the kernel first
     t0 = time.perf_counter()
     ref = run(designs, "rodas4", 1e-12, 1e-14)
     wall = time.perf_counter() - t0
-    print(f"design set: {n} designs (benchmarks/design_set.py), seed fixed; reference Rodas4 "
-          f"rtol 1e-12 ({wall:.1f} s)")
+    print(f"design set: {n + large} designs (benchmarks/design_set.py), seed fixed; "
+          f"reference Rodas4 rtol 1e-12 ({wall:.1f} s)")
     print(f"  statuses of the reference: {ref['status'].value_counts()[lambda c: c > 0].to_dict()}")
     print(f"  separation causes: {separation_causes(ref)}")
-    print(f"  valve laws: {ref['valve_law'].value_counts().to_dict()}")
+    print(f"  groups: {ref['valve_law'].value_counts().to_dict()}")
     chk = run(designs, "dopri5", 1e-12, 1e-14)
     ev, et, de, same, _ = errors(chk, ref)
     print(f"  reference check, DOPRI5 rtol 1e-12 vs Rodas4 rtol 1e-12: max |dv/v| {ev:.1e}, "
@@ -157,4 +157,4 @@ def main(n=1000):
 
 
 if __name__ == "__main__":
-    sys.exit(main(int(sys.argv[1]) if len(sys.argv) > 1 else 1000))
+    sys.exit(main(*(int(a) for a in sys.argv[1:3])))

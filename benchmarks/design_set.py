@@ -1,30 +1,39 @@
 """The fixed random design set of the accuracy contract (docs/engine.md).
 
-Two groups of seeded random designs of the reference launcher
-(examples/pl40_class.toml, paper model, every option off), one per valve
-law:
+Groups of seeded random designs of the reference launcher
+(examples/pl40_class.toml, paper model, every option off), by valve law
+and size:
 
 * ``isentropic``: the example's nozzle law, effective area log-uniform in
   1..10 cm^2;
-* ``iso6358``: the same launcher with an ISO 6358 valve, sonic conductance
-  log-uniform in 2e-9..2e-8 m^3/(s Pa) (about the same flow range) and
-  critical ratio uniform in 0.2..0.5.
+* ``iso6358``: the same launcher with a small ISO 6358 valve, sonic
+  conductance log-uniform in 2e-9..2e-8 m^3/(s Pa) (0.2..2 dm^3/(s bar), a
+  small solenoid valve on this cylinder: weak launches, most of which
+  separate by deceleration, the hardest designs for the accuracy) and
+  critical ratio uniform in 0.2..0.5;
+* ``iso6358-large`` (only when ``large`` > 0): ISO 6358 valves of
+  2e-8..2e-6 m^3/(s Pa) (2..200 dm^3/(s bar), up to the flow of the
+  nozzle group: a nozzle of 1 cm^2 passes what C = 2e-7 m^3/(s Pa) does,
+  from C rho_0 sqrt(T_0) = S sqrt(k/R) (2/(k+1))^((k+1)/(2(k-1)))),
+  drawn from their own seed so that the two groups above stay the same.
 
-Both vary the payload mass (5..45 kg), the tank gauge pressure (4..12 bar),
+All vary the payload mass (5..45 kg), the tank gauge pressure (4..12 bar),
 the tank volume (15..80 l), the rail length (1.8..3.5 m: a rail shorter than
 the stroke's travel ends the launch at the rail end) and the valve's opening
 time (half the designs open instantly as in the paper, half over 0..30 ms).
 The three separation causes (deceleration, end of stroke, end of rail) all
 occur; :func:`separation_causes` counts them.
 
-Used by benchmarks/accuracy.py (the full measurement, 1,000+ designs) and
-by tests/test_accuracy_contract.py (a small subset in CI).
+Used by benchmarks/accuracy.py and benchmarks/design_set_speed.py (the full
+set, :data:`FULL`: 1,500 designs) and by tests/test_accuracy_contract.py (a
+small subset in CI).
 """
 
 import numpy as np
 from _common import default_accuracy_launcher
 
 SEED = 20261215
+FULL = {"n": 1000, "large": 500}  # the contract's full set: 1,500 designs
 
 
 def base_launchers():
@@ -36,16 +45,23 @@ def base_launchers():
     return {"isentropic": base, "iso6358": iso}
 
 
-def design_set(n=1000, seed=SEED):
-    """{valve law: (base launcher, changes)} with n designs in all (half each):
-    ``changes`` maps config paths to arrays of SI values, as
+def design_set(n=1000, seed=SEED, large=0):
+    """{group: (base launcher, changes)}: n designs of the nozzle and the
+    small ISO 6358 groups (half each), then ``large`` designs of the
+    ``iso6358-large`` group (the contract's full set: n = 1000, large =
+    500). ``changes`` maps config paths to arrays of SI values, as
     uavlaunch.engine.batch.simulate_designs takes them."""
     rng = np.random.default_rng(seed)
     bases = base_launchers()
     sizes = {"isentropic": n - n // 2, "iso6358": n // 2}
+    if large > 0:
+        bases["iso6358-large"] = bases["iso6358"]
+        sizes["iso6358-large"] = large
     out = {}
     for law, base in bases.items():
         m = sizes[law]
+        if law == "iso6358-large":
+            rng = np.random.default_rng(seed + 1)
         opening = np.where(rng.random(m) < 0.5, 0.0, rng.uniform(0.0, 0.03, m))
         changes = {
             "payload.mass": rng.uniform(5.0, 45.0, m),
@@ -57,8 +73,9 @@ def design_set(n=1000, seed=SEED):
         if law == "isentropic":
             changes["valve.effective_area"] = np.exp(rng.uniform(np.log(1e-4), np.log(1e-3), m))
         else:
+            low, high = (2e-8, 2e-6) if law == "iso6358-large" else (2e-9, 2e-8)
             changes["valve.sonic_conductance"] = np.exp(
-                rng.uniform(np.log(2e-9), np.log(2e-8), m))
+                rng.uniform(np.log(low), np.log(high), m))
             changes["valve.critical_ratio"] = rng.uniform(0.2, 0.5, m)
         out[law] = (base, changes)
     return out

@@ -3,7 +3,8 @@
 Times numba-compiled loops over the engine's parts (dynamics.evaluate,
 dynamics.event_functions, rosenbrock.jacobian, one rosenbrock.rodas4_step and
 the event location of integrators) at states taken from a real launch of the
-reference launcher, counts what ``integrate`` does (steps, rejections,
+reference launcher on the lean compiled path (PAPER, every option off, as
+simulate() runs it), counts what ``integrate`` does (steps, rejections,
 Jacobians, events, f-evals), and prints the estimated breakdown against the
 measured total. All times are best-of-N (minimum) wall times measured in
 this process: the machine is shared and noisy.
@@ -21,76 +22,78 @@ from uavlaunch.engine.integrators import (
     METHOD_RODAS4,
     _dense_guess,
     _locate,
+    _location_tolerance,
     integrate,
 )
 from uavlaunch.engine.rosenbrock import N_WORK, _factor, _solve, dynamic_size, jacobian, rodas4_step
 from uavlaunch.physics import params as P
 from uavlaunch.physics.dynamics import N_EVENTS, evaluate, event_functions
+from uavlaunch.physics.variant import variant_of
 
 RTOL = ATOL = 1e-8
 H0 = 1e-6
 
 
 @njit
-def _loop_evaluate(n, t, y, p, stage, mode):
+def _loop_evaluate(n, t, y, p, stage, mode, paper):
     dy, aux = np.empty(P.N_STATES), np.empty(P.N_AUX)
     acc = 0.0
     for _ in range(n):
-        evaluate(t, y, p, stage, mode, dy, aux)
+        evaluate(t, y, p, stage, mode, dy, aux, paper)
         acc += dy[P.S_V]
     return acc
 
 
 @njit
-def _loop_events(n, t, y, p, stage, mode):
+def _loop_events(n, t, y, p, stage, mode, paper):
     dy, aux, g = np.empty(P.N_STATES), np.empty(P.N_AUX), np.empty(N_EVENTS)
-    evaluate(t, y, p, stage, mode, dy, aux)
+    evaluate(t, y, p, stage, mode, dy, aux, paper)
     acc = 0.0
     for _ in range(n):
-        event_functions(t, y, p, stage, aux, g)
+        event_functions(t, y, p, stage, aux, g, paper)
         acc += g[0]
     return acc
 
 
 @njit
-def _loop_jacobian(n, t, y, p, stage, mode):
+def _loop_jacobian(n, t, y, p, stage, mode, paper):
     f0, aux = np.empty(P.N_STATES), np.empty(P.N_AUX)
     K, J = np.empty((N_WORK, P.N_STATES)), np.zeros((P.N_STATES, P.N_STATES))
-    evaluate(t, y, p, stage, mode, f0, aux)
+    evaluate(t, y, p, stage, mode, f0, aux, paper)
     acc = 0.0
     for _ in range(n):
-        jacobian(t, y, f0, p, stage, mode, J, K, aux)
+        jacobian(t, y, f0, p, stage, mode, J, K, aux, paper)
         acc += J[0, 0]
     return acc
 
 
 @njit
-def _setup_step(t, y, p, stage, mode):
+def _setup_step(t, y, p, stage, mode, paper):
     f0, aux = np.empty(P.N_STATES), np.empty(P.N_AUX)
     K, J = np.empty((N_WORK, P.N_STATES)), np.zeros((P.N_STATES, P.N_STATES))
-    evaluate(t, y, p, stage, mode, f0, aux)
-    jacobian(t, y, f0, p, stage, mode, J, K, aux)
+    evaluate(t, y, p, stage, mode, f0, aux, paper)
+    jacobian(t, y, f0, p, stage, mode, J, K, aux, paper)
     return f0, K, J, np.empty((P.N_STATES, P.N_STATES)), aux
 
 
 @njit
-def _loop_step(n, t, y, h, p, stage, mode):
-    f0, K, J, LU, aux = _setup_step(t, y, p, stage, mode)
+def _loop_step(n, t, y, h, p, stage, mode, paper):
+    f0, K, J, LU, aux = _setup_step(t, y, p, stage, mode, paper)
     y1 = np.empty(P.N_STATES)
     acc = 0.0
     for _ in range(n):
-        acc += rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, RTOL, ATOL)
+        acc += rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, RTOL, ATOL, paper)
     return acc
 
 
 @njit
-def _loop_linear_algebra(n, t, y, h, p, stage, mode):
+def _loop_linear_algebra(n, t, y, h, p, stage, mode, paper):
     """One step's linear algebra alone: one LU factorisation and six solves."""
-    f0, K, J, LU, aux = _setup_step(t, y, p, stage, mode)
+    f0, K, J, LU, aux = _setup_step(t, y, p, stage, mode, paper)
     x = np.empty(P.N_STATES)
     fac = 1.0 / (0.25 * h)
     acc = 0.0
-    nd, ns = dynamic_size(p), state_count(p)
+    nd, ns = dynamic_size(p, paper), state_count(p, paper)
     for _ in range(n):
         _factor(J, fac, LU, K, p, nd)
         for _k in range(6):
@@ -100,36 +103,37 @@ def _loop_linear_algebra(n, t, y, h, p, stage, mode):
 
 
 @njit
-def _event_bracket(ev, t, y, h, p, stage, mode):
+def _event_bracket(ev, t, y, h, p, stage, mode, paper):
     """g of event ev before and after one Rodas4 step of size h from (t, y)."""
-    f0, K, J, LU, aux = _setup_step(t, y, p, stage, mode)
+    f0, K, J, LU, aux = _setup_step(t, y, p, stage, mode, paper)
     g0, g1 = np.empty(N_EVENTS), np.empty(N_EVENTS)
-    event_functions(t, y, p, stage, aux, g0)
+    event_functions(t, y, p, stage, aux, g0, paper)
     y1, f1 = np.empty(P.N_STATES), np.empty(P.N_STATES)
-    rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, RTOL, ATOL)
-    evaluate(t + h, y1, p, stage, mode, f1, aux)
-    event_functions(t + h, y1, p, stage, aux, g1)
+    rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, RTOL, ATOL, paper)
+    evaluate(t + h, y1, p, stage, mode, f1, aux, paper)
+    event_functions(t + h, y1, p, stage, aux, g1, paper)
     return g0[ev], g1[ev]
 
 
 @njit
-def _loop_locate(n, ev, t, y, h, p, stage, mode):
+def _loop_locate(n, ev, t, y, h, p, stage, mode, paper):
     """Event location as the engine does it after a step that crossed event ev:
     the guess on the dense output, then the Illinois iteration on real steps.
     Returns (trial steps of the last location, dummy)."""
-    f0, K, J, LU, aux = _setup_step(t, y, p, stage, mode)
+    f0, K, J, LU, aux = _setup_step(t, y, p, stage, mode, paper)
     g0, g1 = np.empty(N_EVENTS), np.empty(N_EVENTS)
-    event_functions(t, y, p, stage, aux, g0)
-    y1, f1 = np.empty(P.N_STATES), np.empty(P.N_STATES)
+    event_functions(t, y, p, stage, aux, g0, paper)
+    y1, f1, ys = np.empty(P.N_STATES), np.empty(P.N_STATES), np.zeros(P.N_STATES)
     trials, acc = 0, 0.0
     for _ in range(n):
-        rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, RTOL, ATOL)
-        evaluate(t + h, y1, p, stage, mode, f1, aux)
-        event_functions(t + h, y1, p, stage, aux, g1)
-        s = _dense_guess(ev, t, y, y1, h, g0[ev], g1[ev], p, stage, mode, K, K[6], K[7], aux,
-                         g1.copy(), None)
-        s, trials = _locate(METHOD_RODAS4, ev, t, y, f0, h, g0[ev], g1[ev], s, p, stage, mode,
-                            K, J, LU, aux, RTOL, ATOL, None)
+        rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, RTOL, ATOL, paper)
+        evaluate(t + h, y1, p, stage, mode, f1, aux, paper)
+        event_functions(t + h, y1, p, stage, aux, g1, paper)
+        s, _ = _dense_guess(METHOD_RODAS4, ev, t, y, y1, h, g0[ev], g1[ev], p, stage, mode, K,
+                            K[6], K[7], aux, g1.copy(),
+                            _location_tolerance(METHOD_RODAS4, ev, p, RTOL), paper)
+        s, trials, _ = _locate(METHOD_RODAS4, ev, t, y, f0, h, g0[ev], g1[ev], s, p, stage,
+                               mode, K, J, LU, aux, RTOL, ATOL, ys, paper)
         acc += s
     return trials, acc
 
@@ -146,10 +150,12 @@ def main():
 
     launcher = reference_launcher()
     p = pack(launcher)
+    paper = variant_of(p)  # the lean compiled path, as simulate() uses it
     s = launcher.solver
 
     def run(record, max_steps=s.max_steps):
-        return integrate(p, METHOD_RODAS4, RTOL, ATOL, H0, s.t_max, max_steps, False, record)
+        return integrate(p, METHOD_RODAS4, RTOL, ATOL, H0, s.t_max, max_steps, False, record,
+                         np.inf, paper)
 
     run(False)
     t_total, out = best_of(lambda: run(False), 200)
@@ -168,12 +174,12 @@ def main():
     j = int(np.searchsorted(T, 0.5 * T[-1]))
     tj, yj, sj, mj = T[j], Y[j].copy(), int(stage[j]), int(mode[j])
     h = T[j + 1] - T[j]
-    c_eval = per_call(_loop_evaluate, tj, yj, p, sj, mj)
-    c_held = per_call(_loop_evaluate, 0.0, Y[0].copy(), p, int(stage[0]), int(mode[0]))
-    c_events = per_call(_loop_events, tj, yj, p, sj, mj)
-    c_jac = per_call(_loop_jacobian, tj, yj, p, sj, mj)
-    c_step = per_call(_loop_step, tj, yj, h, p, sj, mj)
-    c_la = per_call(_loop_linear_algebra, tj, yj, h, p, sj, mj)
+    c_eval = per_call(_loop_evaluate, tj, yj, p, sj, mj, paper)
+    c_held = per_call(_loop_evaluate, 0.0, Y[0].copy(), p, int(stage[0]), int(mode[0]), paper)
+    c_events = per_call(_loop_events, tj, yj, p, sj, mj, paper)
+    c_jac = per_call(_loop_jacobian, tj, yj, p, sj, mj, paper)
+    c_step = per_call(_loop_step, tj, yj, h, p, sj, mj, paper)
+    c_la = per_call(_loop_linear_algebra, tj, yj, h, p, sj, mj, paper)
     print(f"evaluate (sliding / held):           {c_eval * 1e9:7.0f} / {c_held * 1e9:.0f} ns")
     print(f"event_functions:                     {c_events * 1e9:7.0f} ns")
     print(f"jacobian (6 evaluates + differences): {c_jac * 1e9:6.0f} ns "
@@ -188,12 +194,12 @@ def main():
         i = int(np.searchsorted(T, t_ev)) - 1  # the last stored point before the event
         ti, yi, si, mi = T[i], Y[i].copy(), int(stage[i]), int(mode[i])
         hi = 1.5 * (t_ev - ti)
-        g_lo, g_hi = _event_bracket(int(code), ti, yi, hi, p, si, mi)
+        g_lo, g_hi = _event_bracket(int(code), ti, yi, hi, p, si, mi, paper)
         if not (g_lo > 0.0 >= g_hi):
             print(f"  event {code} at t = {t_ev:.6g} s: no bracket to time (skipped)")
             continue
-        c = per_call(_loop_locate, int(code), ti, yi, hi, p, si, mi, n=2000)
-        trials, _ = _loop_locate(1, int(code), ti, yi, hi, p, si, mi)
+        c = per_call(_loop_locate, int(code), ti, yi, hi, p, si, mi, paper, n=2000)
+        trials, _ = _loop_locate(1, int(code), ti, yi, hi, p, si, mi, paper)
         loc = c - c_step - c_eval - c_events  # the located part, less the crossing step
         c_loc.append(loc)
         print(f"event {int(code):2d} at t = {t_ev * 1e3:9.4f} ms: located in {loc * 1e6:5.2f} us "

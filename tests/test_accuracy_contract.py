@@ -2,13 +2,14 @@
 the launch velocity and the separation time of every design are within
 1e-6 relative of a tight reference, and within 1e-8 at "tight".
 
-The designs are the first 200 (100 per valve law) of the fixed random set of
-benchmarks/design_set.py, whose full 1,000 designs benchmarks/accuracy.py
-measures; the tolerances behind each accuracy were chosen there with a
-factor 2 of margin (config/accuracy.py), so a change to the engine that
-makes the answers twice as inaccurate fails here. The reference is Rodas4
+The designs are 250 of the fixed random set of benchmarks/design_set.py
+(100 nozzles, 100 small and 50 large ISO 6358 valves), whose full 1,500
+designs benchmarks/accuracy.py measures; the tolerances behind each
+accuracy were chosen there with a factor 2 of margin (config/accuracy.py),
+so a change to the engine that makes the answers twice as inaccurate fails
+here. The reference is Rodas4
 at rtol 1e-12; its own error, bounded by DOPRI5 at rtol 1e-12 on the full
-set, is ~1e-9, far below both promises.
+set, is below 5e-11, far below both promises.
 """
 
 import sys
@@ -46,7 +47,7 @@ def _run(designs, **solver):
 
 @pytest.fixture(scope="module")
 def designs():
-    return design_set(200)
+    return design_set(200, large=50)
 
 
 @pytest.fixture(scope="module")
@@ -63,9 +64,9 @@ def _max_error(frame, ref):
 
 
 def test_the_subset_covers_both_valve_laws_and_all_separation_causes(designs, reference):
-    assert set(designs) == {"isentropic", "iso6358"}
+    assert set(designs) == {"isentropic", "iso6358", "iso6358-large"}
     assert set(separation_causes(reference)) == {"deceleration", "stroke-end", "rail-end"}
-    assert (reference["status"] == "ok").sum() >= 190
+    assert (reference["status"] == "ok").sum() >= 240
 
 
 @pytest.mark.parametrize("accuracy", ["default", "tight"])
@@ -127,22 +128,76 @@ def test_fast_pass_answer_stands_for_a_stroke_end_launch_and_keeps_the_promise()
     assert f"Fast pass: its answer stood (rtol {fast[0]:.3g})" in summary_text(result)
 
 
-def test_a_deceleration_launch_is_solved_again_at_the_accuracy_tolerances():
-    from uavlaunch import simulate
+def _iso_design(i, n=40, group="iso6358"):
+    base, changes = design_set(n)[group]
+    return base.replace_many({k: float(v[i]) for k, v in changes.items()})
 
-    base, changes = design_set(40)["iso6358"]
-    i = 0  # the first ISO 6358 design of the set separates by deceleration
-    launcher = base.replace_many({k: float(v[i]) for k, v in changes.items()})
-    result = simulate(launcher)
-    assert result.summary.separation_reason == "deceleration"
-    assert result.solver["fast_pass"] is False
-    assert (result.solver["rtol"], result.solver["atol"]) == tolerances("auto", "default")
+
+def test_a_valve_limited_launch_is_solved_once_at_the_accuracy_tolerances():
+    from uavlaunch import simulate
+    from uavlaunch.engine.fast_pass import FILL_RATIO
     from uavlaunch.results.report import summary_text
 
-    assert "Fast pass: not for this launch, solved again at rtol 1e-08" in summary_text(result)
-    # tolerances given by hand: no fast pass
+    # the weakest valve of these ISO 6358 designs: its launch separates by
+    # deceleration, and its valve is the limit (fill / run time far above
+    # FILL_RATIO), so the fast pass is not tried
+    changes = design_set(40)["iso6358"][1]
+    launcher = _iso_design(int(np.argmin(changes["valve.sonic_conductance"])))
+    result = simulate(launcher)
+    assert result.summary.separation_reason == "deceleration"
+    assert result.solver["fast_pass"] is None
+    assert result.solver["fill_ratio"] > 10 * FILL_RATIO
+    assert (result.solver["rtol"], result.solver["atol"]) == tolerances("auto", "default")
+    assert "Fast pass: not tried, a valve-limited launch" in summary_text(result)
+    # tolerances given by hand: no fast pass, and no line about it
     pinned = simulate(launcher.replace("solver.rtol", 1e-8))
-    assert pinned.solver["fast_pass"] is None
+    assert pinned.solver["fast_pass"] is None and pinned.solver["fill_ratio"] is None
+    assert "Fast pass" not in summary_text(pinned)
+
+
+def test_a_fast_answer_that_does_not_stand_is_solved_again():
+    from uavlaunch import simulate
+    from uavlaunch.engine.fast_pass import FILL_RATIO, fill_ratios
+    from uavlaunch.physics.packing import pack_values, vary
+    from uavlaunch.results.report import summary_text
+
+    # the first design of the set that is not valve-limited and yet separates
+    # by deceleration: its fast pass is tried, and its answer does not stand
+    base, changes = design_set(200, large=50)["iso6358-large"]
+    values, n = vary(base, changes)
+    ratio = fill_ratios(pack_values(values, n))
+    frame = simulate_designs(base, changes)
+    pick = np.flatnonzero((ratio <= FILL_RATIO) & (frame["separation_reason"] == "deceleration"))
+    assert pick.size, "the subset has such a design"
+    launcher = base.replace_many({k: float(v[pick[0]]) for k, v in changes.items()})
+    result = simulate(launcher)
+    assert result.solver["fast_pass"] is False
+    assert (result.solver["rtol"], result.solver["atol"]) == tolerances("auto", "default")
+    assert "Fast pass: not for this launch, solved again at rtol 1e-08" in summary_text(result)
+    # the batch solved that design the same way: the same answer
+    row = frame.iloc[pick[0]]
+    assert row["launch_velocity"] == pytest.approx(result.summary.launch_velocity, rel=1e-12)
+
+
+def test_fill_ratio_scales_as_its_definition():
+    from uavlaunch.engine.fast_pass import fill_ratio, fill_ratios
+    from uavlaunch.physics.packing import pack
+
+    # fill time / run time: the fill time is inverse in the valve's flow, the
+    # run time sqrt(2 x M / F) grows as the square root of the moving mass
+    base = design_set(2)["isentropic"][0]
+    r0 = fill_ratio(pack(base))
+    double_valve = base.replace("valve.effective_area", 2 * base.valve.effective_area)
+    assert fill_ratio(pack(double_valve)) == pytest.approx(r0 / 2, rel=1e-12)
+    p = pack(base)
+    from uavlaunch.physics import params as P
+
+    p4 = p.copy()
+    p4[P.MASS] *= 4.0
+    assert fill_ratio(p4) == pytest.approx(r0 / 2, rel=1e-12)  # run time x 2
+    # rows at once give the same as one by one
+    rows = np.vstack([p, p4])
+    assert np.array_equal(fill_ratios(rows), [fill_ratio(p), fill_ratio(p4)])
 
 
 def test_fast_pass_rule():

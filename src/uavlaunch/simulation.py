@@ -23,8 +23,8 @@ from .engine.accuracy_check import (
     promise,
     relative_change,
 )
+from .engine.fast_pass import FILL_RATIO, fill_ratio, uses_fast_pass
 from .engine.fast_pass import solve as solve_at_accuracy
-from .engine.fast_pass import uses_fast_pass
 from .engine.integrators import (
     ACC_T_BREAK,
     ACC_T_STICK,
@@ -267,6 +267,10 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
         "atol": atol,
         "accuracy_check": check,
         "fast_pass": fast_kept,  # None: not used; True: its answer stood; False: solved again
+        # fill time / run time (engine/fast_pass.py) when the fast pass applied to the
+        # kind of launch; above FILL_RATIO it was not tried (valve-limited)
+        "fill_ratio": None if fast is None else float(fill_ratio(p)),
+        "fill_ratio_limit": FILL_RATIO,
     }
     return build_result(
         launcher, p, T, Y, stage, mode, aux, energy, ev_code, ev_t, ev_y, ev_mode, acc,

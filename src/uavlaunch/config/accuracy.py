@@ -4,8 +4,8 @@ section 7, docs/engine.md).
 An accuracy is an answer-level promise: the launch velocity and the
 separation time are within that relative error of a tight reference
 (Rodas4 at rtol 1e-12), as the maximum over the fixed random design set of
-benchmarks/design_set.py (1,000 designs, both valve laws, all three
-separation causes). The tolerances come from the measured table below
+benchmarks/design_set.py (1,500 designs, both valve laws with small and
+large valves, all three separation causes). The tolerances come from the measured table below
 (benchmarks/accuracy.py prints it): the largest rtol whose measured maximum
 error is at most half the target (a factor 2 of margin for designs outside
 the set). atol = rtol x ATOL_RATIO, on states scaled by their nominal
@@ -22,7 +22,9 @@ ATOL_RATIO = 1e-2  # atol / rtol of every accuracy level
 
 # (rtol, measured max relative error over the design set, launch velocity
 # and separation time together), by method, atol = rtol x ATOL_RATIO:
-# benchmarks/accuracy.py, 1,000 designs. Only tolerances at which every
+# benchmarks/accuracy.py, 1,500 designs (the worst are the small ISO 6358
+# valves' weak launches: the 500 large ones added this round changed no
+# entry). Only tolerances at which every
 # design kept the reference's outcome (status) are listed (at 1e-7 and 2e-7 a
 # weak design near the stall limit changes outcome with DOPRI5). The
 # error is 10-40 x rtol: rtol bounds the local error of one step, the
@@ -49,23 +51,23 @@ MEASURED = {
 # The fast pass (engine/fast_pass.py): (rtol, measured max relative error
 # over the designs whose fast-pass answer stands: separated at the end of
 # the stroke or rail, clear of a separation by deceleration), by method,
-# atol = rtol x ATOL_RATIO; benchmarks/accuracy.py, same 1,000 designs (502
-# of them stand at every rtol listed). Every listed rtol kept the
+# atol = rtol x ATOL_RATIO; benchmarks/accuracy.py, the same 1,500 designs
+# (950 of them stand at every rtol listed). Every listed rtol kept the
 # reference's separation cause on those designs; the error is 0.3-0.8 x rtol.
 MEASURED_FAST = {
     "auto": (
-        (1e-09, 7.59e-10), (3e-09, 1.98e-09), (1e-08, 5.8e-09), (3e-08, 1.52e-08),
-        (1e-07, 3.92e-08), (3e-07, 8.68e-08), (1e-06, 2.81e-07), (2e-06, 7.21e-07),
+        (1e-09, 7.59e-10), (3e-09, 2.07e-09), (1e-08, 6.27e-09), (3e-08, 1.56e-08),
+        (1e-07, 4.32e-08), (3e-07, 1.13e-07), (1e-06, 3.05e-07), (2e-06, 7.21e-07),
         (3e-06, 1.35e-06),
     ),
     "rodas4": (
-        (1e-09, 1.83e-10), (3e-09, 5.66e-10), (1e-08, 2.48e-09), (3e-08, 8.88e-09),
-        (1e-07, 3.12e-08), (3e-07, 8.57e-08), (1e-06, 2.84e-07), (2e-06, 5.49e-07),
+        (1e-09, 2.12e-10), (3e-09, 6.37e-10), (1e-08, 2.72e-09), (3e-08, 9.87e-09),
+        (1e-07, 3.21e-08), (3e-07, 9.21e-08), (1e-06, 2.85e-07), (2e-06, 5.49e-07),
         (3e-06, 8.34e-07),
     ),
     "dopri5": (
-        (1e-09, 7.59e-10), (3e-09, 1.98e-09), (1e-08, 5.8e-09), (3e-08, 1.52e-08),
-        (1e-07, 3.92e-08), (3e-07, 8.68e-08), (1e-06, 2.71e-07), (2e-06, 7.21e-07),
+        (1e-09, 7.59e-10), (3e-09, 2.07e-09), (1e-08, 6.27e-09), (3e-08, 1.56e-08),
+        (1e-07, 4.32e-08), (3e-07, 1.13e-07), (1e-06, 3.05e-07), (2e-06, 7.21e-07),
         (3e-06, 1.35e-06),
     ),
 }

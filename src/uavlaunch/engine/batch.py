@@ -24,7 +24,7 @@ from ..physics.packing import check_ranges, pack_values, vary
 from ..physics.variant import variant_of
 from ..startup import watch_compiles
 from .accuracy_check import finer, met, needs_check, promise, relative_change
-from .fast_pass import accepted, uses_fast_pass
+from .fast_pass import accepted, uses_fast_pass, valve_limited
 from .integrators import (
     ACC_E0,
     ACC_E_END,
@@ -165,14 +165,28 @@ def simulate_designs(launcher, changes: Mapping[str, np.ndarray] | None = None, 
     fast = None
     if uses_fast_pass(paper, method, s.tolerances_given):
         fast = fast_tolerances(s.method, s.accuracy)
-    first = fast or (rtol, atol)  # engine/fast_pass.py: all at its tolerances first
-    status, steps, acc, Y0, Y1 = run_batch(Pm, method, *first, h0, s.t_max, s.max_steps,
-                                           audit_limit(s), paper)
-    if fast is not None:  # the launches whose fast answer does not stand, again
-        again = ~accepted(status, acc, Pm)
-        if again.any():
-            status[again], steps[again], acc[again], _, Y1[again] = run_batch(
-                Pm[again], method, rtol, atol, h0, s.t_max, s.max_steps, audit_limit(s), paper)
+    limits = (h0, s.t_max, s.max_steps, audit_limit(s), paper)
+    if fast is None:
+        status, steps, acc, Y0, Y1 = run_batch(Pm, method, rtol, atol, *limits)
+    else:
+        # engine/fast_pass.py: the designs that are not valve-limited at the
+        # fast tolerances first; those and the ones whose fast answer does
+        # not stand at the accuracy's own
+        status = np.empty(n, dtype=np.int64)
+        steps = np.zeros(n, dtype=np.int64)
+        acc = np.full((n, N_ACC), np.nan)
+        Y0 = np.full((n, P.N_STATES), np.nan)
+        Y1 = np.full((n, P.N_STATES), np.nan)
+        again = valve_limited(Pm)
+        rows = np.flatnonzero(~again)
+        if rows.size:
+            status[rows], steps[rows], acc[rows], Y0[rows], Y1[rows] = run_batch(
+                Pm[rows], method, *fast, *limits)
+            again[rows] = ~accepted(status[rows], acc[rows], Pm[rows])
+        rows = np.flatnonzero(again)
+        if rows.size:
+            status[rows], steps[rows], acc[rows], Y0[rows], Y1[rows] = run_batch(
+                Pm[rows], method, rtol, atol, *limits)
     if not s.tolerances_given and needs_check(paper, method, False):
         _check_accuracy(Pm, status, steps, acc, Y1, method, rtol, atol, h0, s, paper)
     cols, _, _ = summary_columns(Pm, Y0, Y1, acc)

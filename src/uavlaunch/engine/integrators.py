@@ -52,7 +52,7 @@ from ..physics.dynamics import (
 from ..physics.valve import valve_moving
 from ..physics.variant import options_off
 from .error_control import state_count, state_ok
-from .rosenbrock import N_WORK, dense_output, jacobian, rodas4_step
+from .rosenbrock import N_WORK, dense_output, jacobian, rodas4_step, spectral_radius
 from .runge_kutta import dopri5_dense, dopri5_step, dopri5_stiffness, rk4_step
 
 METHOD_RK4 = 0
@@ -60,7 +60,9 @@ METHOD_DOPRI5 = 1
 METHOD_RODAS4 = 2
 METHOD_AUTO = 3  # DOPRI5, switching to Rodas4 for good once the launch turns stiff
 STIFF_RATIO = 3.25  # h |lambda| above which a DOPRI5 step is limited by stability
-STIFF_STEPS = 15    # ... in this many accepted steps before a switch (as DOPRI5's code)
+STIFF_STEPS = 8     # ... in this many accepted steps before a switch (15 in DOPRI5 code)
+CALM_RATIO = 3.0    # h |lambda| of a Rodas4 step below which DOPRI5 can take it
+CALM_STEPS = 3      # ... in this many accepted steps in a row before switching back
 PI_BETA = 0.04      # DOPRI5's PI step control: weight of the last accepted error
 LOCATE_FRACTION = 1e-3  # an event is located to this fraction of rtol (see _location_tolerance)
 
@@ -185,16 +187,16 @@ def _dense_guess(method, ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs,
 
 @njit(cache=True, error_model="numpy")
 def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, LU, aux,
-            rtol, atol, paper):
+            rtol, atol, ys, paper):
     """Step size s in (0, h] at which event ``ev`` fires, given g_lo > 0 at
     s = 0 and g_hi <= 0 at s = h: the Illinois method on real steps, tried
     first at ``s_guess`` when one is given (> 0). It stops at a trial whose
-    event function is within 1e-10 of its natural size of zero (or when the
+    event function is within its location tolerance of zero (or when the
     bracket is at round-off, returning its end where the event has
-    happened). Returns (s, number of trial steps)."""
-    n = P.N_STATES
-    ys = np.zeros(n)  # zeros: states past state_count(p) are never stepped
-    fs = np.zeros(n)
+    happened). Returns (s, number of trial steps, whether ``ys`` holds the
+    state one real step s from (t, y): then the caller need not take that
+    step again)."""
+    fs = np.zeros(P.N_STATES)
     g = np.empty(N_EVENTS)
     tol_g = _location_tolerance(method, ev, p, rtol)
     tol_s = 1e-14 * max(1.0, t) + 1e-15
@@ -212,11 +214,11 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
                           rtol, atol, paper)
         trials += 1
         if abs(gs) <= tol_g and not (strict and gs >= 0.0):
-            return s, trials
+            return s, trials, True
         s_lo, g_lo, s_hi, g_hi, side = _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side,
                                                         strict)
         s = -1.0
-    return s_hi, trials
+    return s_hi, trials, False
 
 
 @njit(cache=True, error_model="numpy")
@@ -371,6 +373,8 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     f1 = np.zeros(n)
     g0 = np.empty(N_EVENTS)
     g1 = np.empty(N_EVENTS)
+    ys_loc = np.zeros(n)  # the event location's trial state (zeros: see K)
+    y_ev = np.zeros(n)
     ev_found = np.empty(N_EVENTS, dtype=np.int64)
     s_guess = np.empty(N_EVENTS)
     evaluate(t, y, p, stage, mode, f0, aux, paper)
@@ -393,7 +397,8 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
         method = METHOD_DOPRI5
     err_old = 1e-4  # error of the last accepted step (DOPRI5's PI control)
     n_stiff = 0  # DOPRI5 steps that looked stiff (auto), see dopri5_stiffness
-    n_calm = 0
+    n_calm = 0  # (DOPRI5) steps since the last stiff one; (Rodas4) calm steps in a row
+    rho = 0.0   # spectral radius of the last Jacobian (auto)
     step_evals, order = _method_constants(method)
 
     while status < 0:
@@ -427,6 +432,8 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 jacobian(t, y, f0, p, stage, mode, J, K, aux, paper)
                 nfev += 7 if valve_moving(t, p, paper) else 6
                 need_jac = False
+                if auto:
+                    rho = spectral_radius(J, K, p, paper)
             h_try = min(h, h_max, t_max - t)
             err = _take_step(method, t, y, f0, h_try, p, stage, mode, K, J, LU, y1, aux,
                              rtol, atol, paper)
@@ -492,18 +499,26 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                         nfev += evals
                     n_found += 1
             s_ev = h_try
+            stepped = False  # y_ev holds the state one real step s_ev from (t, y)
             for k in range(n_found):
                 i = ev_found[k]
-                s, trials = _locate(method, i, t, y, f0, h_try, g0[i], g1[i], s_guess[k],
-                                    p, stage, mode, K, J, LU, aux, rtol, atol, paper)
+                s, trials, exact = _locate(method, i, t, y, f0, h_try, g0[i], g1[i], s_guess[k],
+                                           p, stage, mode, K, J, LU, aux, rtol, atol, ys_loc,
+                                           paper)
                 nfev += trials * (step_evals + 1)
                 if s < s_ev or ev < 0:
                     ev = i
                     s_ev = s
+                    stepped = exact
+                    if exact:
+                        _copy(y_ev, ys_loc)
             if ev >= 0 and s_ev < h_try:
-                _take_step(method, t, y, f0, s_ev, p, stage, mode, K, J, LU, y1, aux, rtol,
-                           atol, paper)
-                nfev += step_evals
+                if stepped:  # the located trial was that step: the same numbers
+                    _copy(y1, y_ev)
+                else:
+                    _take_step(method, t, y, f0, s_ev, p, stage, mode, K, J, LU, y1, aux, rtol,
+                               atol, paper)
+                    nfev += step_evals
                 h_try = s_ev
             t = t + h_try
             _copy(y, y1)
@@ -526,8 +541,21 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 h = h_try * min(grow, max(0.2, fac))
             rejected = False
             if auto and n_stiff >= STIFF_STEPS and method == METHOD_DOPRI5:
-                method = METHOD_RODAS4  # stiff from here on (auto)
+                method = METHOD_RODAS4  # stiff: the L-stable method (auto)
                 step_evals, order = _method_constants(method)
+                n_stiff = 0
+                n_calm = 0
+            elif auto and method == METHOD_RODAS4:
+                # no longer stiff: DOPRI5 is stable at these steps and costs
+                # less than half a Rodas4 step (Jacobian and LU)
+                n_calm = n_calm + 1 if h_try * rho <= CALM_RATIO else 0
+                if n_calm >= CALM_STEPS:
+                    method = METHOD_DOPRI5
+                    step_evals, order = _method_constants(method)
+                    h = min(h, CALM_RATIO / rho)
+                    err_old = 1e-4
+                    n_stiff = 0
+                    n_calm = 0
             if record:
                 T_out[n_out] = t
                 _copy(Y_out[n_out], y)

@@ -63,7 +63,8 @@ _CONT2 = 10  # dense output coefficients
 _CONT3 = 11
 _PIV = 12   # pivot indices (stored as floats)
 _Z = 13     # compact solution of the linear solve
-N_WORK = 14
+_RDIAG = 14  # reciprocals of U's diagonal (the solves multiply, not divide)
+N_WORK = 15
 
 
 @njit(cache=True, error_model="numpy")
@@ -112,8 +113,9 @@ def jacobian(t, y, f0, p, stage, mode, J, K, aux, paper=None):
         delta = _EPS_SQRT * max(abs(y[s]), nominal_size(p, s))
         ys[s] = y[s] + delta
         evaluate(t, ys, p, stage, mode, fs, aux, paper)
+        inv = 1.0 / delta
         for i in range(n):
-            J[i, s] = (fs[i] - f0[i]) / delta
+            J[i, s] = (fs[i] - f0[i]) * inv
         ys[s] = y[s]
     dfdt = K[_DFDT]
     if valve_moving(t, p, paper):
@@ -126,11 +128,45 @@ def jacobian(t, y, f0, p, stage, mode, J, K, aux, paper=None):
             dfdt[i] = 0.0
 
 
+@njit(cache=True, error_model="numpy")
+def spectral_radius(J, K, p, paper=None):
+    """Estimate of the largest |eigenvalue| of df/dy [1/s] from the
+    Jacobian's dynamic block (power iteration, 8 products from the states'
+    nominal sizes). A guide for the automatic choice of method (the
+    integrator's METHOD_AUTO), not a bound: a pair of equal-sized
+    eigenvalues slows its convergence."""
+    nd = dynamic_size(p, paper)
+    v = K[_Z]
+    w = K[_RHS]
+    for j in range(nd):
+        v[j] = nominal_size(p, dynamic_state(p, j))
+    rho = 0.0
+    for _ in range(8):
+        vv = 0.0
+        ww = 0.0
+        for i in range(nd):
+            si = dynamic_state(p, i)
+            acc = 0.0
+            for j in range(nd):
+                acc += J[si, dynamic_state(p, j)] * v[j]
+            w[i] = acc
+            vv += v[i] * v[i]
+            ww += acc * acc
+        if not (ww > 0.0 and vv > 0.0):
+            return 0.0
+        rho = math.sqrt(ww / vv)
+        scale = 1.0 / math.sqrt(ww)
+        for i in range(nd):
+            v[i] = w[i] * scale
+    return rho
+
+
 @njit(cache=True, inline="always", error_model="numpy")
-def _lu(LU, piv, nd):
+def _lu(LU, piv, rdiag, nd):
     """LU factors of LU[:nd, :nd] in place, partial pivoting (pivot indices
-    in piv, stored as floats). Returns False if singular. Inlined, so the
-    paper model's call with nd = 6 gets fixed-length loops."""
+    in piv, stored as floats; the reciprocals of U's diagonal in rdiag).
+    Returns False if singular. Inlined, so the paper model's call with
+    nd = 6 gets fixed-length loops."""
     for k in range(nd):
         m = k
         big = abs(LU[k, k])
@@ -144,8 +180,9 @@ def _lu(LU, piv, nd):
         if m != k:
             for j in range(nd):
                 LU[k, j], LU[m, j] = LU[m, j], LU[k, j]
+        rdiag[k] = 1.0 / LU[k, k]
         for i in range(k + 1, nd):
-            LU[i, k] /= LU[k, k]
+            LU[i, k] *= rdiag[k]
             for j in range(k + 1, nd):
                 LU[i, j] -= LU[i, k] * LU[k, j]
     return True
@@ -162,18 +199,19 @@ def _factor(J, fac, LU, K, p, nd):
             for j in range(6):
                 LU[i, j] = -J[i, j]
             LU[i, i] += fac
-        return _lu(LU, K[_PIV], 6)
+        return _lu(LU, K[_PIV], K[_RDIAG], 6)
     for i in range(nd):
         si = dynamic_state(p, i)
         for j in range(nd):
             LU[i, j] = -J[si, dynamic_state(p, j)]
         LU[i, i] += fac
-    return _lu(LU, K[_PIV], nd)
+    return _lu(LU, K[_PIV], K[_RDIAG], nd)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _substitute(LU, piv, z, nd):
-    """z = (LU)^-1 z in place (the pivots of _factor); inlined, like _lu."""
+def _substitute(LU, piv, rdiag, z, nd):
+    """z = (LU)^-1 z in place (the pivots and reciprocal diagonal of
+    _factor); inlined, like _lu."""
     for k in range(nd):
         m = int(piv[k])
         if m != k:
@@ -184,7 +222,7 @@ def _substitute(LU, piv, z, nd):
     for i in range(nd - 1, -1, -1):
         for j in range(i + 1, nd):
             z[i] -= LU[i, j] * z[j]
-        z[i] /= LU[i, i]
+        z[i] *= rdiag[i]
 
 
 @njit(cache=True, error_model="numpy")
@@ -197,17 +235,18 @@ def _solve(LU, J, fac, K, b, x, p, n, nd):
         # compiler unrolls them, this is the hot path)
         for i in range(6):
             x[i] = b[i]
-        _substitute(LU, K[_PIV], x, 6)
+        _substitute(LU, K[_PIV], K[_RDIAG], x, 6)
+        inv_fac = 1.0 / fac
         for i in range(6, n):
             acc = b[i]
             for j in range(6):
                 acc += J[i, j] * x[j]
-            x[i] = acc / fac
+            x[i] = acc * inv_fac
         return
     z = K[_Z]
     for i in range(nd):
         z[i] = b[dynamic_state(p, i)]
-    _substitute(LU, K[_PIV], z, nd)
+    _substitute(LU, K[_PIV], K[_RDIAG], z, nd)
     for i in range(n):
         if not is_dynamic(p, i):
             acc = b[i]

@@ -93,6 +93,11 @@ def summary_text(result) -> str:
         lines.append(
             f"Fast pass: its answer stood (rtol {st['rtol']:.3g})" if fast else
             f"Fast pass: not for this launch, solved again at rtol {st['rtol']:.3g}")
+    elif st.get("fill_ratio") is not None and st["fill_ratio"] > st["fill_ratio_limit"]:
+        lines.append(
+            f"Fast pass: not tried, a valve-limited launch (fill / run time "
+            f"{st['fill_ratio']:.3g} > {st['fill_ratio_limit']:g}); solved at rtol "
+            f"{st['rtol']:.3g}")
     check = st.get("accuracy_check")
     if check and check["estimate"] is not None:
         lines.append(
