@@ -6,7 +6,9 @@ measured in the same run:
   filled (best of N), and the same with numba's own cache load
   (``UAVLAUNCH_FULL_CACHE_LOAD=1``: its registries refreshed first, see
   ``uavlaunch.startup.light_cache_loads``) for comparison;
-* import only: ``python -c "import uavlaunch.cli.main"`` (best of N);
+* import only: ``python -c "import uavlaunch.cli.main"`` (best of N), and
+  the floor of any run on this machine: ``import numba, numpy, pydantic,
+  typer`` alone;
 * cold: the same run with an empty cache folder (NUMBA_CACHE_DIR set to a
   fresh temporary directory), i.e. the one-time compile (one run; pass
   ``--no-cold`` to skip it).
@@ -57,10 +59,14 @@ def main(argv):
     cpu_of(run, fill)  # fill the caches (numba's, and uavlaunch's bytecode)
     t_pass = best([sys.executable, "-c", "pass"], n)
     t_import = best([sys.executable, "-c", "import uavlaunch.cli.main"], n)
+    # the floor on this machine: the libraries a run cannot start without
+    t_libs = best([sys.executable, "-c", "import numba, numpy, pydantic, typer"], n)
     t_warm = best(run, n)
     t_full = best(run, n, dict(os.environ, UAVLAUNCH_FULL_CACHE_LOAD="1"))
     print(f"CPU seconds (user + system) of the whole process, best of {n}:")
     print(f"  python -c pass                      {t_pass:6.2f} s   (reference)")
+    print(f"  import numba, numpy, pydantic, typer {t_libs:6.2f} s   "
+          f"({t_libs / t_pass:.1f} x python -c pass; what any run must import)")
     print(f"  import uavlaunch.cli.main            {t_import:6.2f} s   "
           f"({t_import / t_pass:.1f} x python -c pass)")
     print(f"  uavlaunch run (warm cache)           {t_warm:6.2f} s   "

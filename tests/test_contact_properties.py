@@ -79,8 +79,19 @@ def test_selected_mode_has_non_negative_normals_and_balances(d):
 @settings(max_examples=300, deadline=None)
 @given(geometry, st.floats(0.0, 2e4), st.integers(0, 3))
 def test_every_mode_balances_forces_and_moments(d, T2, mode):
-    """Each mode's solution satisfies the balances, valid or not."""
+    """Each mode's solution satisfies the balances, valid or not; a mode
+    without a unique solution (the friction wedge, e.g. station A on the
+    upper rail with 2 mu y_cg = x_B) is reported as NaN, and only then."""
     a, N1, N2, F1, F2 = solve_contact(mode, *args(d))
+    if math.isnan(a):
+        # the 3 x 3 system of model.md section 6 in (a, N_A, N_B), written out
+        # here: x-force, y-force, moment about station A's wheel centre
+        M, mu, x_B, r, y_cg = d["M"], d["mu"], d["x_B"], d["r"], d["y_cg"]
+        n1, n2 = station_side(mode, 0), station_side(mode, 1)
+        system = np.array([[M, mu, mu], [0.0, n1, n2],
+                           [M * y_cg, -mu * r * n1, x_B * n2 - mu * r * n2]])
+        assert abs(np.linalg.det(system)) <= 2e-9 * M * x_B
+        return
     for res in balance_residual(d, mode, a, N1, N2, F1, F2):
         assert res < 1e-12
 

@@ -132,3 +132,69 @@ def test_dopri5_dense_output_is_exact_for_a_quartic_and_of_order_5_otherwise():
 
     assert worst(0.2) < 1e-6
     assert worst(0.2) / worst(0.1) > 20.0  # h^5: 32, with room for the constant
+
+
+def test_spectral_radius_of_the_jacobian_matches_its_eigenvalues():
+    # engine/rosenbrock.py: spectral_radius (power iteration) guides auto's
+    # way back from Rodas4 to DOPRI5; on states of a stiff launch (a 6.4 cm^2
+    # valve: one eigenvalue of -1e3..-2e4 1/s far above the others) it must
+    # find the largest |eigenvalue| of the Jacobian's dynamic block
+    from uavlaunch.engine.integrators import METHOD_RODAS4, integrate
+    from uavlaunch.engine.rosenbrock import N_WORK, jacobian, spectral_radius
+    from uavlaunch.physics import params as P
+    from uavlaunch.physics.dynamics import evaluate
+    from uavlaunch.physics.packing import pack
+    from uavlaunch.physics.variant import variant_of
+
+    launcher = simulate_default_launcher().replace("valve.effective_area", 6.4e-4)
+    p = pack(launcher)
+    paper = variant_of(p)
+    out = integrate(p, METHOD_RODAS4, 1e-6, 1e-8, 1e-6, 1.0, 10**5, False, True, np.inf, paper)
+    T, Y, stage, mode = out[0], out[1], out[2], out[3]
+    n = P.N_STATES
+    K, J = np.zeros((N_WORK, n)), np.zeros((n, n))
+    f0, aux = np.zeros(n), np.empty(P.N_AUX)
+    checked = 0
+    for k in range(0, len(T), 5):
+        evaluate(T[k], Y[k], p, stage[k], mode[k], f0, aux, paper)
+        J[:] = 0.0
+        jacobian(T[k], Y[k], f0, p, stage[k], mode[k], J, K, aux, paper)
+        eig = np.abs(np.linalg.eigvals(J[:6, :6]))
+        if eig.max() > 10.0 * np.sort(eig)[-2]:  # one dominant eigenvalue
+            assert spectral_radius(J, K, p, paper) == pytest.approx(eig.max(), rel=1e-6)
+            checked += 1
+    assert checked >= 5
+
+
+def test_auto_goes_back_to_dopri5_when_the_launch_is_no_longer_stiff():
+    # the same stiff launch: auto switches to Rodas4 while the pressures
+    # equalise through the large valve and back to DOPRI5 near the end of
+    # the stroke (two switches), so it needs fewer f evaluations than Rodas4
+    # alone, with the same answer to the accuracy's promise; the reference
+    # launcher (stiff only mildly, never 15 steps in a row) stays explicit
+    from uavlaunch.config.accuracy import ACCURACY_LEVELS
+
+    assert simulate(simulate_default_launcher()).solver["method_switches"] == 0
+    launcher = simulate_default_launcher().replace("valve.effective_area", 6.4e-4)
+    auto = simulate(launcher)
+    assert auto.solver["method_switches"] == 2
+    rodas4 = simulate(launcher.replace("solver.method", "rodas4"))
+    assert rodas4.solver["method_switches"] == 0
+    tight = simulate(launcher.replace_many({"solver.method": "rodas4", "solver.rtol": 1e-12,
+                                            "solver.atol": 1e-14}))
+    assert auto.solver["function_evaluations"] < 0.9 * rodas4.solver["function_evaluations"]
+    v = tight.summary.launch_velocity
+    assert abs(auto.summary.launch_velocity / v - 1.0) <= ACCURACY_LEVELS["default"]
+
+
+def simulate_default_launcher():
+    """The reference launcher (examples/pl40_class.toml) at the default method
+    and accuracy: its pinned method and tolerances removed."""
+    from conftest import EXAMPLES
+    from uavlaunch import load_config
+    from uavlaunch.config.launcher import launcher_from_dict
+
+    data = load_config(EXAMPLES / "pl40_class.toml").model_dump(exclude_none=True)
+    for key in ("method", "rtol", "atol"):
+        data["solver"].pop(key, None)
+    return launcher_from_dict(data)

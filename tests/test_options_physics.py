@@ -156,7 +156,7 @@ class Launch:
 def launch(p, rtol=1e-9, t_max=2.0, allow_t_end=False, h_max=INF):
     out = integrate(p, METHOD_RODAS4, rtol, rtol, 1e-6, t_max, 1_000_000, allow_t_end, True,
                     h_max)
-    T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, _, _, _, acc = out
+    T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, _, _, _, acc, _ = out
     return Launch(p, T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, int(status), acc)
 
 

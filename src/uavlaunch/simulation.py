@@ -111,7 +111,7 @@ def _state_dict(y) -> dict[str, float]:
 
 def _raise_if_failed(out) -> None:
     """Raise the error that says why a solve ``out`` of integrate() failed."""
-    T, Y, stage, mode, _, _, _, _, status, _, _, _, acc = out
+    T, Y, stage, mode, _, _, _, _, status, _, _, _, acc, _ = out
     if status == ST_NO_REST_MODE:  # check_geometry's closed form missed it: still the input
         raise ConfigError([(
             "shuttle.cg / payload.cg / shuttle.wheelbase", NO_VALUE,
@@ -235,7 +235,7 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
                                                                  s.tolerances_given):
         out, rtol, atol, check, finer_wall = _accuracy_check(out, s, rtol, atol, args)
         wall = finer_wall or wall
-    T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, n_acc, n_rej, nfev, acc = out
+    T, Y, stage, mode, ev_code, ev_t, ev_y, ev_mode, status, n_acc, n_rej, nfev, acc, switches = out
     aux = auxiliary_series(p, T, Y, stage, mode, paper)
     energy = energy_series(p, Y, paper)
     residual = abs(energy[-1] - energy[0]) / energy[0]
@@ -261,6 +261,7 @@ def simulate(launcher: Launcher, *, t_end: float | None = None, dt: float | None
         "steps": int(n_acc),
         "rejected_steps": int(n_rej),
         "function_evaluations": int(nfev),
+        "method_switches": int(switches),  # auto: between DOPRI5 and Rodas4
         "wall_time": wall,
         "load_or_compile_time": loaded,
         "rtol": rtol,

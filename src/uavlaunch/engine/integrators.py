@@ -60,7 +60,7 @@ METHOD_DOPRI5 = 1
 METHOD_RODAS4 = 2
 METHOD_AUTO = 3  # DOPRI5, switching to Rodas4 for good once the launch turns stiff
 STIFF_RATIO = 3.25  # h |lambda| above which a DOPRI5 step is limited by stability
-STIFF_STEPS = 8     # ... in this many accepted steps before a switch (15 in DOPRI5 code)
+STIFF_STEPS = 15    # ... in this many accepted steps before a switch (as DOPRI5's code)
 CALM_RATIO = 3.0    # h |lambda| of a Rodas4 step below which DOPRI5 can take it
 CALM_STEPS = 3      # ... in this many accepted steps in a row before switching back
 PI_BETA = 0.04      # DOPRI5's PI step control: weight of the last accepted error
@@ -327,8 +327,9 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     ``record``; steps are at most ``h_max`` long; ``paper``: the model
     variant, physics/variant.py), the event log (code, t,
     state, mode after), the status
-    (ST_*), the counts (accepted steps, rejected steps, f evaluations), and
-    the summary accumulators (ACC_*).
+    (ST_*), the counts (accepted steps, rejected steps, f evaluations), the
+    summary accumulators (ACC_*) and the number of switches between DOPRI5
+    and Rodas4 (method auto; 0 otherwise).
     """
     if paper is not None and not options_off(p):
         raise ValueError("integrate: the PAPER variant needs every option off")
@@ -399,6 +400,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     n_stiff = 0  # DOPRI5 steps that looked stiff (auto), see dopri5_stiffness
     n_calm = 0  # (DOPRI5) steps since the last stiff one; (Rodas4) calm steps in a row
     rho = 0.0   # spectral radius of the last Jacobian (auto)
+    n_switch = 0  # switches between DOPRI5 and Rodas4 (auto)
     step_evals, order = _method_constants(method)
 
     while status < 0:
@@ -545,6 +547,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 step_evals, order = _method_constants(method)
                 n_stiff = 0
                 n_calm = 0
+                n_switch += 1
             elif auto and method == METHOD_RODAS4:
                 # no longer stiff: DOPRI5 is stable at these steps and costs
                 # less than half a Rodas4 step (Jacobian and LU)
@@ -556,6 +559,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                     err_old = 1e-4
                     n_stiff = 0
                     n_calm = 0
+                    n_switch += 1
             if record:
                 T_out[n_out] = t
                 _copy(Y_out[n_out], y)
@@ -663,6 +667,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
         n_rej,
         nfev,
         acc,
+        n_switch,
     )
 
 
