@@ -103,17 +103,31 @@ def uses_fast_pass(paper, method: int, pinned: bool) -> bool:
     return paper is PAPER and method != METHOD_RK4 and not pinned
 
 
+@njit(cache=True, error_model="numpy")
+def _stands(status, acc, p):
+    """The rule of :func:`accepted` for one launch (compiled: it runs after
+    every fast pass, where numpy's calls on scalars cost more than it)."""
+    sep = acc[ACC_SEP_EVENT]
+    return (status == ST_SEPARATED and (sep == EV_STROKE_END or sep == EV_RAIL_END)
+            and acc[ACC_MIN_DECEL] >= FAST_MARGIN * (p[P.G] + 1.0))
+
+
+@njit(cache=True, error_model="numpy")
+def _stand_rows(status, acc, Pm):
+    """:func:`_stands` for every row."""
+    out = np.empty(status.shape[0], dtype=np.bool_)
+    for i in range(status.shape[0]):
+        out[i] = _stands(status[i], acc[i], Pm[i])
+    return out
+
+
 def accepted(status, acc, p) -> np.ndarray | bool:
     """Whether the fast pass's answer stands, per launch (status [n],
     acc [n, N_ACC], parameter rows p [n, N_PARAMS]; or one launch's)."""
-    status, acc, p = np.asarray(status), np.asarray(acc), np.asarray(p)
-    if acc.ndim == 1:  # one launch: plain comparisons (numpy's are slow on scalars)
-        return bool(status == ST_SEPARATED
-                    and acc[ACC_SEP_EVENT] in (EV_STROKE_END, EV_RAIL_END)
-                    and acc[ACC_MIN_DECEL] >= FAST_MARGIN * (p[P.G] + 1.0))
-    ends = np.isin(acc[..., ACC_SEP_EVENT], (EV_STROKE_END, EV_RAIL_END))
-    clear = acc[..., ACC_MIN_DECEL] >= FAST_MARGIN * (p[..., P.G] + 1.0)
-    return (status == ST_SEPARATED) & ends & clear
+    acc, p = np.asarray(acc, dtype=float), np.asarray(p, dtype=float)
+    if acc.ndim == 1:
+        return bool(_stands(int(status), acc, p))
+    return _stand_rows(np.asarray(status, dtype=np.int64), acc, p)
 
 
 def solve(p, method, tol, fast, rest):
