@@ -427,3 +427,14 @@ def test_cli_failed_sweep_exit_3(tmp_path, monkeypatch):
                  "--no-progress")
     assert res.exit_code == 3
     assert "boom" in res.stderr and "--resume" in res.stderr
+
+
+def test_no_designs_give_an_empty_frame_with_the_columns(pl40):
+    """Zero designs (an empty variation, as a filter can leave) are not an
+    error: the frame is empty and has the columns of a one-design frame
+    (the range check once failed on numpy's reduction of an empty array)."""
+    one = simulate_designs(pl40, {"payload.mass": np.array([12.0])})
+    none = simulate_designs(pl40, {"payload.mass": np.array([])})
+    assert len(none) == 0
+    assert list(none.columns) == list(one.columns)
+    assert one["status"].iloc[0] == "ok"

@@ -39,6 +39,7 @@ from ..physics.dynamics import (
     N_ENERGY,
     energy_terms,
 )
+from ..physics.variant import variant_of
 from .integrators import (
     ACC_E0,
     ACC_E_END,
@@ -130,11 +131,13 @@ INITIAL_ENERGY_KEYS = ("tank_gas", "cylinder_gas", "hose_gas", "rod_gas")
 
 
 @njit(cache=True, error_model="numpy")
-def _energy_rows(p, y):
-    """energy_terms for every row of the 2-D arrays p and y."""
+def _energy_rows(p, y, paper):
+    """energy_terms for every row of the 2-D arrays p and y (``paper``: the
+    variant of every row, physics/variant.py; the one the launches were
+    solved with, so that no other variant is compiled for the summary)."""
     out = np.empty((y.shape[0], N_ENERGY))
     for j in range(y.shape[0]):
-        energy_terms(y[j], p[j], out[j])
+        energy_terms(y[j], p[j], out[j], paper)
     return out
 
 
@@ -143,7 +146,7 @@ def _lines(p, y):
     y2 = np.atleast_2d(np.asarray(y, dtype=float))
     if p2.shape[0] == 1 and y2.shape[0] > 1:
         p2 = np.repeat(p2, y2.shape[0], axis=0)
-    e = _energy_rows(np.ascontiguousarray(p2), np.ascontiguousarray(y2))
+    e = _energy_rows(np.ascontiguousarray(p2), np.ascontiguousarray(y2), variant_of(p2))
     return e if np.ndim(y) > 1 else e[0]
 
 

@@ -124,7 +124,7 @@ def cable_stretch(y, p):
     """Elastic cable stretch n x_p - s(x) [m] (section 11.5; 0 if rigid)."""
     if p[P.ELASTIC] == 0.0:
         return 0.0
-    return p[P.RATIO] * y[P.S_XP] - cable_state(y[P.S_X], p)[3]
+    return p[P.RATIO] * y[P.S_XP] - cable_state(y[P.S_X], p, None)[3]  # elastic: GENERAL
 
 
 @njit(cache=True, error_model="numpy")

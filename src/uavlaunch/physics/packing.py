@@ -438,7 +438,9 @@ def _get(launcher: Launcher, path: str):
 def check_ranges(launcher: Launcher, changes: Mapping[str, np.ndarray]) -> None:
     """Validate a variation before any simulation: each varied field at its
     smallest and largest value (the others at base), and all fields at their
-    smallest and at their largest together."""
+    smallest and at their largest together. No designs: nothing to check."""
+    if any(np.size(v) == 0 for v in changes.values()):
+        return
     lows = {k: float(np.min(v)) for k, v in changes.items()}
     highs = {k: float(np.max(v)) for k, v in changes.items()}
     trials = [lows, highs] + [{k: lows[k]} for k in lows] + [{k: highs[k]} for k in highs]

@@ -356,9 +356,10 @@ def _accuracy_warning(stats) -> tuple[str, ...]:
 def _warnings(launcher, p, aux, cols) -> tuple[str, ...]:
     """Engineering warnings about a completed launch (docs/model.md section 11)."""
     from ..physics.dynamics import travel_limits
+    from ..physics.variant import variant_of
 
     out = []
-    x_sep, x_stroke = float(cols["separation_position"]), float(travel_limits(p)[0])
+    x_sep, x_stroke = float(cols["separation_position"]), float(travel_limits(p, variant_of(p))[0])
     if str(cols["separation_reason"]) == "deceleration" and x_sep < 0.5 * x_stroke:
         out.append(
             f"the payload separated early, by deceleration at x = {x_sep:.4g} m of the "
