@@ -13,6 +13,7 @@ from uavlaunch.physics.gas import (
     iso6358_mass_flow,
     jet_speed,
     nozzle_constants,
+    nozzle_flow,
     nozzle_mass_flow,
 )
 from uavlaunch.physics.valve import opening_fraction, valve_flow
@@ -96,3 +97,20 @@ def test_jet_speed():
     cp = K * R / (K - 1)
     assert jet_speed(0.8, T0, K, R, False) == pytest.approx(
         math.sqrt(2 * cp * T0 * (1 - 0.8 ** ((K - 1) / K))))
+
+
+@pytest.mark.parametrize("r", [0.2, 0.7, 0.99, 0.9995, 0.99999])
+def test_power_is_taken_only_where_it_is_used(r):
+    """nozzle_flow's r^(1/k): exact (the library's power) wherever the flow
+    or the jet speed uses it; in the laminar tail only for the jet, and the
+    flow is the same either way (the hot path skips the power there)."""
+    S, Pu = 1e-4, 1e6
+    inv_k, B, c_ch, c_sub, c_tail = nozzle_constants(K, R)
+    with_jet = nozzle_flow(S, Pu, T0, r * Pu, inv_k, B, c_ch, c_sub, c_tail, True)
+    without = nozzle_flow(S, Pu, T0, r * Pu, inv_k, B, c_ch, c_sub, c_tail, False)
+    assert with_jet[:2] == without[:2]
+    if r <= B:  # choked: neither the flow nor the jet speed reads it
+        assert with_jet[2] == without[2] == 1.0
+    else:
+        assert with_jet[2] == (r * Pu / Pu) ** inv_k
+        assert without[2] == (with_jet[2] if r <= R_LAMINAR else 1.0)

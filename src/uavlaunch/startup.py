@@ -41,7 +41,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent
 # CPU seconds of the cold compile of `uavlaunch run` on the benchmark
 # machine (benchmarks/startup.py), quoted in the notice
-COMPILE_SECONDS = 25
+COMPILE_SECONDS = 35
 NOTICE = (f"uavlaunch: compiling the simulation core, one time, about {COMPILE_SECONDS} s "
           "(cached for later runs)")
 

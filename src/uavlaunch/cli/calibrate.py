@@ -18,13 +18,13 @@ import typer
 
 from ..results.figures import DEFAULT_DPI
 from .common import (
+    Dpi,
+    Format,
     ImageFormat,
     OutputFormat,
-    dpi_option,
-    format_option,
     plot_format_option,
 )
-from .report import check_report_path, report_option, write_html_report
+from .report import ReportFile, check_report_path, write_html_report
 
 __all__ = ["calibrate_command", "register"]
 
@@ -100,14 +100,9 @@ def calibrate_command(
         list[ImageFormat] | None,
         plot_format_option("the overlay plot"),
     ] = None,
-    dpi: Annotated[float, dpi_option()] = DEFAULT_DPI,
-    output_format: Annotated[
-        OutputFormat, format_option(),
-    ] = OutputFormat.text,
-    report_file: Annotated[
-        Path | None,
-        report_option(),
-    ] = None,
+    dpi: Dpi = DEFAULT_DPI,
+    output_format: Format = OutputFormat.text,
+    report_file: ReportFile = None,
     campaign: Annotated[
         Path | None,
         typer.Option("--campaign", metavar="FILE", show_default=False,

@@ -11,6 +11,7 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console
@@ -59,6 +60,12 @@ FORMAT_HELP = "text: readable tables; json: one JSON object on stdout (messages 
 def format_option(help: str = FORMAT_HELP):
     """The ``--format text|json`` option of every command that computes something."""
     return typer.Option("--format", "-f", help=help)
+
+
+# the options every command declares the same way, as parameter types:
+# ``dpi: Dpi = DEFAULT_DPI``, ``output_format: Format = OutputFormat.text``
+Dpi = Annotated[float, dpi_option()]
+Format = Annotated[OutputFormat, format_option()]
 
 
 def wants_json(output_format: OutputFormat, json_alias: bool = False) -> bool:

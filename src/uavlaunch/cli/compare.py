@@ -42,7 +42,7 @@ from ..studies.compare import (
     write_csv,
 )
 from . import common
-from .report import check_report_path, report_option, write_html_report
+from .report import ReportFile, check_report_path, write_html_report
 
 __all__ = ["Variant", "compare_command", "option_tables", "register",
            "run_variants", "toggleable_paths", "variants_from_toggles"]
@@ -150,20 +150,14 @@ def compare_command(
         typer.Option("--plot", metavar="FILE.png|.svg|.pdf", show_default=False,
                      help="Save the time histories of all variants overlaid to this image."),
     ] = None,
-    dpi: Annotated[float, common.dpi_option()] = DEFAULT_DPI,
+    dpi: common.Dpi = DEFAULT_DPI,
     out: Annotated[
         Path | None,
         typer.Option("--out", "-o", metavar="FILE.csv|FILE.json", show_default=False,
                      help="Write the table with the version and the full config (by extension)."),
     ] = None,
-    output_format: Annotated[
-        common.OutputFormat,
-        common.format_option(),
-    ] = common.OutputFormat.text,
-    report_file: Annotated[
-        Path | None,
-        report_option(),
-    ] = None,
+    output_format: common.Format = common.OutputFormat.text,
+    report_file: ReportFile = None,
 ) -> None:
     """Compare physics options: the baseline, then each --toggle alone on top of it.
 

@@ -19,7 +19,7 @@ import typer
 
 from . import common
 from .files import SETS_HELP, check_json_path, load_launcher, out_console, write_json
-from .report import check_report_path, report_option, write_html_report
+from .report import ReportFile, check_report_path, write_html_report
 from .validate import validate_command
 
 __all__ = ["register"]
@@ -89,10 +89,7 @@ def size_command(
     n_scan: Annotated[
         int, typer.Option("--n-scan", min=3, help="Number of values scanned before refining.")
     ] = 33,
-    output_format: Annotated[
-        common.OutputFormat,
-        common.format_option(),
-    ] = common.OutputFormat.text,
+    output_format: common.Format = common.OutputFormat.text,
     json_alias: Annotated[
         bool, typer.Option("--json", hidden=True, help="Deprecated: --format json.")
     ] = False,
@@ -102,10 +99,7 @@ def size_command(
                      help="Write inputs, version, config and result (with the scan) as JSON.",
                      show_default=False),
     ] = None,
-    report_file: Annotated[
-        Path | None,
-        report_option(),
-    ] = None,
+    report_file: ReportFile = None,
 ) -> None:
     """Solve for one design variable so that a target is met within limits.
 

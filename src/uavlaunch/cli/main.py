@@ -32,13 +32,13 @@ from .common import (
     EXIT_INVALID,
     EXIT_SIMULATION,
     OUTPUT_SUFFIXES,
+    Dpi,
+    Format,
     ImageFormat,
     OutputFormat,
     check_output,
     console,
-    dpi_option,
     fail,
-    format_option,
     interrupted,
     is_interrupt,
     plot_format_option,
@@ -46,7 +46,7 @@ from .common import (
     say,
     show_warnings,
 )
-from .report import check_report_path, report_option, write_html_report
+from .report import ReportFile, check_report_path, write_html_report
 
 __all__ = ["EXIT_FAILURE", "EXIT_INVALID", "EXIT_SIMULATION", "SUMMARY_KEYS", "app", "main"]  # noqa: F822 (app: __getattr__)
 
@@ -119,10 +119,7 @@ def run(
             show_default=False,
         ),
     ] = None,
-    output_format: Annotated[
-        OutputFormat,
-        format_option(),
-    ] = OutputFormat.text,
+    output_format: Format = OutputFormat.text,
     plot: Annotated[
         Path | None,
         typer.Option(
@@ -135,7 +132,7 @@ def run(
         list[ImageFormat] | None,
         plot_format_option("--plot"),
     ] = None,
-    dpi: Annotated[float, dpi_option()] = DEFAULT_DPI,
+    dpi: Dpi = DEFAULT_DPI,
     out: Annotated[
         list[Path] | None,
         typer.Option(
@@ -147,10 +144,7 @@ def run(
             show_default=False,
         ),
     ] = None,
-    report_file: Annotated[
-        Path | None,
-        report_option(),
-    ] = None,
+    report_file: ReportFile = None,
     test: Annotated[
         str | None,
         typer.Option("--test", metavar="blowdown|static", show_default=False,

@@ -27,7 +27,7 @@ from .common import (
     reported_errors,
     say,
 )
-from .report import check_report_path, report_option, write_html_report
+from .report import ReportFile, check_report_path, write_html_report
 
 __all__ = ["register"]
 
@@ -37,7 +37,6 @@ _SETS = typer.Option("--set", metavar="SECTION.KEY=VALUE",
                      help="Override one setting, e.g. --set flight.rail_height='1.5 m' "
                      "(repeatable).", show_default=False)
 _FORMAT = format_option("text: readable summary; json: one JSON object.")
-_REPORT = report_option()
 
 
 def _print_json(obj: Any) -> None:
@@ -76,7 +75,7 @@ def flight_command(
     out: Annotated[Path | None, typer.Option(
         "--out", "-o", metavar="FILE", help="Save the flight with its trajectory (.json).",
         show_default=False)] = None,
-    report_file: Annotated[Path | None, _REPORT] = None,
+    report_file: ReportFile = None,
 ) -> None:
     """Simulate the launch of CONFIG and the first seconds of flight after it
     (settings: the flight table of the file; aerodynamics: model.aero).
@@ -133,7 +132,7 @@ def card_command(
         "--out", "-o", metavar="FILE", help="Write the card: .html (printable, a page per "
         "headwind), .pdf (needs weasyprint), .csv or .json (repeatable).",
         show_default=False)] = None,
-    report_file: Annotated[Path | None, _REPORT] = None,
+    report_file: ReportFile = None,
 ) -> None:
     """The launch card of CONFIG: the gauge tank pressure for each aircraft
     mass, ambient temperature and headwind (settings: the card table of the file).
@@ -188,7 +187,7 @@ def sequence_command(
     out: Annotated[Path | None, typer.Option(
         "--out", "-o", metavar="FILE", help="Save the sequence, its launches and config (.json).",
         show_default=False)] = None,
-    report_file: Annotated[Path | None, _REPORT] = None,
+    report_file: ReportFile = None,
 ) -> None:
     """Launches one after another from the tank of CONFIG, refilled by the
     compressor in between (settings: the sequence and compressor tables of the file).

@@ -27,6 +27,10 @@ def report_option():
                         show_default=False)
 
 
+ReportFile = Annotated[Path | None, report_option()]
+"""The ``--report`` option as a parameter type: ``report_file: ReportFile = None``."""
+
+
 def check_report_path(path: Path | None, option: str = "--report") -> None:
     """Exit 2 before any simulation when ``path`` is not .html, .htm or .pdf,
     or cannot be written (common.check_output)."""

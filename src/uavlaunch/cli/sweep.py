@@ -25,18 +25,18 @@ from ..results.outputs import jsonable
 from .common import (
     EXIT_INVALID,
     EXIT_SIMULATION,
+    Dpi,
+    Format,
     OutputFormat,
     assignments,
     check_output,
-    dpi_option,
     fail,
-    format_option,
     interrupted,
     is_interrupt,
     reported_errors,
     say,
 )
-from .report import check_report_path, report_option, write_html_report
+from .report import ReportFile, check_report_path, write_html_report
 
 __all__ = ["register"]
 
@@ -129,14 +129,9 @@ def sweep_command(
                      help="Also draw the launch envelope chart (a grid of payload.mass x "
                      "tank.pressure_gauge) to this image."),
     ] = None,
-    dpi: Annotated[float, dpi_option()] = DEFAULT_DPI,
-    output_format: Annotated[
-        OutputFormat, format_option(),
-    ] = OutputFormat.text,
-    report_file: Annotated[
-        Path | None,
-        report_option(),
-    ] = None,
+    dpi: Dpi = DEFAULT_DPI,
+    output_format: Format = OutputFormat.text,
+    report_file: ReportFile = None,
     stall_speed: Annotated[
         str | None,
         typer.Option("--stall-speed", metavar="SPEED", show_default=False,

@@ -24,13 +24,13 @@ import typer
 from ..results.figures import DEFAULT_DPI
 from ..results.outputs import jsonable
 from .common import (
+    Dpi,
+    Format,
     ImageFormat,
     OutputFormat,
-    dpi_option,
-    format_option,
     plot_format_option,
 )
-from .report import check_report_path, report_option, write_html_report
+from .report import ReportFile, check_report_path, write_html_report
 
 __all__ = ["MAIN_QUANTITIES", "register"]
 
@@ -115,14 +115,9 @@ def montecarlo(
         list[ImageFormat] | None,
         plot_format_option("the plots in --out DIR"),
     ] = None,
-    dpi: Annotated[float, dpi_option()] = DEFAULT_DPI,
-    output_format: Annotated[
-        OutputFormat, format_option(),
-    ] = OutputFormat.text,
-    report_file: Annotated[
-        Path | None,
-        report_option(),
-    ] = None,
+    dpi: Dpi = DEFAULT_DPI,
+    output_format: Format = OutputFormat.text,
+    report_file: ReportFile = None,
 ) -> None:
     """Monte Carlo uncertainty study around CONFIG: statistics of the launch,
     probabilities of thresholds, and which inputs drive the spread.

@@ -17,7 +17,7 @@ import typer
 
 from . import common
 from .files import SETS_HELP, check_json_path, load_launcher, null_context, out_console, write_json
-from .report import check_report_path, report_option, write_html_report
+from .report import ReportFile, check_report_path, write_html_report
 
 # --------------------------------------------------------------------------
 # validate
@@ -113,10 +113,7 @@ def validate_command(
         bool, typer.Option("--secondary/--no-secondary",
                            help="Also calibrate the shuttle mass (the secondary variant).")
     ] = True,
-    output_format: Annotated[
-        common.OutputFormat,
-        common.format_option(),
-    ] = common.OutputFormat.text,
+    output_format: common.Format = common.OutputFormat.text,
     json_alias: Annotated[
         bool, typer.Option("--json", hidden=True, help="Deprecated: --format json.")
     ] = False,
@@ -126,10 +123,7 @@ def validate_command(
                      help="Write inputs, version, config and results as JSON.",
                      show_default=False),
     ] = None,
-    report_file: Annotated[
-        Path | None,
-        report_option(),
-    ] = None,
+    report_file: ReportFile = None,
     campaign: Annotated[
         Path | None,
         typer.Option("--campaign", metavar="FILE", show_default=False,

@@ -245,7 +245,8 @@ def evaluate(t, y, p, stage, mode, dy, aux, paper=None):
         else:
             p_u, T_ex, p_d, sign = P_atm, p[P.T_ATM], P_r, -1.0
         mdot_ex = sign * nozzle_flow(exhaust_area(x_p, p), p_u, T_ex, p_d, 1.0 / k,
-                                     p[P.B_CRIT], p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL])[0]
+                                     p[P.B_CRIT], p[P.C_CHOKED], p[P.C_SUB], p[P.C_TAIL],
+                                     False)[0]
         h_ex = k * R / (k - 1.0) * T_ex
         A_atm = p[P.A_ROD]
         dy[P.S_MR] = -mdot_ex

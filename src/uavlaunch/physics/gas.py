@@ -50,7 +50,7 @@ def nozzle_constants(k, R):
 
 
 @njit(cache=True, error_model="numpy")
-def nozzle_flow(S, p_u, T_u, p_d, inv_k, B, c_choked, c_sub, c_tail):
+def nozzle_flow(S, p_u, T_u, p_d, inv_k, B, c_choked, c_sub, c_tail, jet):
     """Isentropic nozzle, effective area S = Cd*A [m^2] (model.md section 2):
 
     choked (r <= B): mdot = S p_u sqrt(k/(R T_u)) (2/(k+1))^((k+1)/(2(k-1)))
@@ -58,17 +58,19 @@ def nozzle_flow(S, p_u, T_u, p_d, inv_k, B, c_choked, c_sub, c_tail):
     r > R_LAMINAR:   linear in (1 - r) to zero at r = 1, continuous at R_LAMINAR
 
     with r = p_d / p_u <= 1 and the constants of :func:`nozzle_constants`.
-    Returns (mdot [kg/s], choked, r^(1/k)); r^(1/k) is 1.0 when choked,
-    where neither the flow nor the jet speed needs it (a power saved on the
-    hot path).
+    Returns (mdot [kg/s], choked, r^(1/k)). The power r^(1/k), the dearest
+    operation of the hot path, is computed only where it is used: by the
+    subsonic flow, and in the laminar tail by the jet speed when ``jet``
+    (the inlet-jet force is on). Elsewhere (choked; the tail without the
+    jet) it is 1.0, which jet_speed_from then never reads.
     """
     r = p_d / p_u
     root_T = math.sqrt(T_u)
     if r <= B:
         return S * p_u * c_choked / root_T, True, 1.0
-    r1k = r**inv_k
     if r > R_LAMINAR:
-        return S * p_u * c_tail * (1.0 - r) / root_T, False, r1k
+        return S * p_u * c_tail * (1.0 - r) / root_T, False, r**inv_k if jet else 1.0
+    r1k = r**inv_k
     return S * p_u * c_sub * math.sqrt(r1k * r1k - r * r1k) / root_T, False, r1k
 
 
@@ -81,7 +83,7 @@ def nozzle_mass_flow(S, p_u, T_u, p_d, k, R):
     Returns (mdot [kg/s], choked [bool]).
     """
     inv_k, B, c_choked, c_sub, c_tail = nozzle_constants(k, R)
-    mdot, choked, _ = nozzle_flow(S, p_u, T_u, p_d, inv_k, B, c_choked, c_sub, c_tail)
+    mdot, choked, _ = nozzle_flow(S, p_u, T_u, p_d, inv_k, B, c_choked, c_sub, c_tail, False)
     return mdot, choked
 
 

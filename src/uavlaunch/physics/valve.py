@@ -70,17 +70,18 @@ def valve_flow(t, p, P_t, T_t, P_c, T_c, paper=None):
     else:
         p_u, T_u, p_d, sign = P_c, T_c, P_t, -1.0
     k = p[P.K]
+    jet = p[P.INLET_MOMENTUM] != 0.0
     if p[P.VALVE_KIND] == 0.0:
         mdot, choked, r1k = nozzle_flow(
             frac * p[P.S_VALVE], p_u, T_u, p_d, 1.0 / k, p[P.B_CRIT], p[P.C_CHOKED],
-            p[P.C_SUB], p[P.C_TAIL],
+            p[P.C_SUB], p[P.C_TAIL], jet,
         )
     else:
         mdot, choked = iso6358_mass_flow(
             frac * p[P.C_VALVE], p[P.B_VALVE], p[P.M_VALVE], p_u, T_u, p_d
         )
-        r1k = (p_d / p_u) ** (1.0 / k) if p[P.INLET_MOMENTUM] != 0.0 else 1.0
+        r1k = (p_d / p_u) ** (1.0 / k) if jet else 1.0
     v_jet = 0.0
-    if p[P.INLET_MOMENTUM] != 0.0:
+    if jet:
         v_jet = jet_speed_from(r1k, p_d / p_u, T_u, k, p[P.R], choked)
     return sign * mdot, choked, v_jet, frac
