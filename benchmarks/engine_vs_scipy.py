@@ -13,7 +13,7 @@ wall times: the machine is shared and noisy.
 
 import numpy as np
 from _common import reference_launcher
-from _timing import best_of
+from _timing import best_of, best_of_interleaved
 from lsoda_reference import lsoda_launch
 
 from uavlaunch import simulate
@@ -36,6 +36,7 @@ LSODA_RTOLS = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8)
 ANSWER_ACCURACY = 1e-6  # relative, launch velocity
 RK4_DTS = (2e-4, 1.5e-4, 1.3e-4, 1.2e-4, 1e-4, 8e-5)
 RK4_ACCURACY = 1e-6     # m/s in launch velocity
+LSODA_ROUNDS = 15       # interleaved rounds for the ratio to LSODA
 
 
 def main():
@@ -131,9 +132,19 @@ def main():
           f"records the series, builds the result; best of 20): "
           f"{t_sim * 1e3:.2f} ms")
 
+    # the ratio to LSODA, both timed in the same rounds (LSODA's runs are
+    # ms long, so a burst of other work on the shared machine would
+    # otherwise hit one of the two)
+    t_eng_i, t_ls_i = best_of_interleaved(
+        (lambda: solve(p, METHOD_AUTO, (rd, ad), fast, rest),
+         lambda: lsoda_launch(launcher, rtol_ls, rtol_ls)), (20, 1), LSODA_ROUNDS)
+    ratio = t_ls_i / t_eng_i
+
     print()
-    print(f"ratio LSODA / engine:  {t_ls / t_eng:7.1f}x   (target >= {TARGET_VS_LSODA:.0f}x: "
-          f"{'met' if t_ls / t_eng >= TARGET_VS_LSODA else 'NOT met'})")
+    print(f"ratio LSODA / engine:  {ratio:7.1f}x   (target >= {TARGET_VS_LSODA:.0f}x: "
+          f"{'met' if ratio >= TARGET_VS_LSODA else 'NOT met'}; {LSODA_ROUNDS} rounds of 20 "
+          f"engine launches and one LSODA launch: {t_eng_i * 1e6:.1f} us, "
+          f"{t_ls_i * 1e6:.0f} us)")
     print(f"ratio RK4 / engine:    {t_rk / t_eng:7.2f}x")
     print(f"ratio DOPRI5 / engine: {t_dp / t_eng:7.2f}x")
     print(f"ratio Rodas4 / engine: {t_ro / t_eng:7.2f}x")
