@@ -31,6 +31,7 @@ from ..physics.dynamics import (
     EV_CONTACT_A,
     EV_CONTACT_B,
     EV_DECELERATION,
+    EV_FLOW_REGIME,
     EV_MODE_RESELECT,
     EV_PISTON_END,
     EV_PISTON_HEAD,
@@ -39,6 +40,7 @@ from ..physics.dynamics import (
     EV_STICK,
     EV_STROKE_END,
     N_EVENTS,
+    N_FLOW_BOUNDARIES,
     contact_at,
     evaluate,
     event_functions,
@@ -65,6 +67,7 @@ CALM_RATIO = 3.0    # h |lambda| of a Rodas4 step below which DOPRI5 can take it
 CALM_STEPS = 3      # ... in this many accepted steps in a row before switching back
 PI_BETA = 0.04      # DOPRI5's PI step control: weight of the last accepted error
 LOCATE_FRACTION = 1e-3  # an event is located to this fraction of rtol (see _location_tolerance)
+KINK_FRACTION = 1.0     # ... a flow-regime boundary to this fraction (see _location_tolerance)
 
 # run status
 ST_SEPARATED = 0
@@ -122,10 +125,17 @@ def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux,
 
 @njit(cache=True, error_model="numpy")
 def _location_tolerance(method, ev, p, rtol):
-    """|g| within which event ``ev`` counts as located: LOCATE_FRACTION of
-    rtol, at most 1e-10, of the event's natural size (rk4: 1e-14, its
-    convergence study must not see the location error)."""
-    frac = 1e-14 if method == METHOD_RK4 else min(1e-10, LOCATE_FRACTION * rtol)
+    """|g| within which event ``ev`` counts as located, of the event's
+    natural size: LOCATE_FRACTION of rtol, at most 1e-10; KINK_FRACTION of
+    rtol for a flow-regime boundary, a kink of f that is no answer (the
+    step need only end near it); rk4: 1e-14, its convergence study must not
+    see the location error. docs/engine.md, "Events"."""
+    if method == METHOD_RK4:
+        frac = 1e-14
+    elif EV_FLOW_REGIME <= ev < EV_FLOW_REGIME + 2 * N_FLOW_BOUNDARIES:
+        frac = KINK_FRACTION * rtol
+    else:
+        frac = min(1e-10, LOCATE_FRACTION * rtol)
     return frac * event_scale(p, ev)
 
 
