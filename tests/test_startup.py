@@ -109,3 +109,23 @@ def test_read_only_install_with_no_writable_place_runs_uncached(read_only_site, 
     assert "compiling without a cache" in res.stderr
     assert res.stdout.split()[-2:] == ["False", "None"]
     assert float(res.stdout.split()[0]) == pytest.approx(0.528282, rel=1e-5)
+
+
+@pytest.mark.parametrize("given, expected", [(None, "__all__"), ("", ""), ("1", "1")])
+def test_the_command_line_skips_pydantic_plugins_unless_told(given, expected, monkeypatch):
+    """The console script turns pydantic's plugin scan off for its own process
+    (docs/engine.md, Start-up) and keeps a value the user set, even empty."""
+    import importlib
+
+    import uavlaunch.__main__ as entry
+
+    command_line = importlib.import_module("uavlaunch.cli.main")  # the module, not its main
+    seen = []
+    monkeypatch.setattr(command_line, "main",
+                        lambda: seen.append(os.environ.get("PYDANTIC_DISABLE_PLUGINS")))
+    if given is None:
+        monkeypatch.delenv("PYDANTIC_DISABLE_PLUGINS", raising=False)
+    else:
+        monkeypatch.setenv("PYDANTIC_DISABLE_PLUGINS", given)
+    entry.main()
+    assert seen == [expected]

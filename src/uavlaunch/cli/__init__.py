@@ -1,7 +1,7 @@
 """Layer 7, the command line: one module per command group and one module
 of shared helpers (``common``) that the commands import.
 
-The console script is ``uavlaunch = uavlaunch.cli:main``.
+The console script is ``uavlaunch = uavlaunch.__main__:main``.
 """
 
 from .main import main
