@@ -10,7 +10,8 @@ checks the contract on a 25-design subset of the fixed set.
 
 Left out for their run time (20-90 s each, or a compile of the options'
 variant): single_launch, first_call, card_speed, batch_throughput,
-startup, sweep_cli, accuracy_options, options_table, app_latency.
+startup, sweep_cli, accuracy_options, options_table, app_latency;
+cold_compile runs in tests/test_numba_cache.py, which checks its counts.
 """
 
 import subprocess
@@ -46,7 +47,7 @@ def test_every_quick_script_is_listed():
     """A new benchmark script is either run above or named as left out."""
     left_out = {"single_launch.py", "first_call.py", "card_speed.py", "batch_throughput.py",
                 "startup.py", "sweep_cli.py", "accuracy_options.py", "app_latency.py",
-                "options_table.py"}
+                "options_table.py", "cold_compile.py"}
     helpers = {"_common.py", "_timing.py", "design_set.py"}
     listed = {s[0] for s in SCRIPTS}
     on_disk = {p.name for p in BENCHMARKS.glob("*.py")}

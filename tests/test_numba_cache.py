@@ -55,3 +55,34 @@ def test_clear_cache_removes_only_the_numba_folders(tmp_path, monkeypatch):
         (base / name).write_text("x")
     assert startup.clear_cache() == 2
     assert sorted(p.name for p in base.iterdir()) == ["keep"]
+
+
+def test_a_cold_run_compiles_no_helper_once_per_constant(tmp_path):
+    """numba compiles a function once per combination of argument types, and
+    a literal constant is a type of its own: a helper called once with ``0``
+    and once with a variable compiles twice (docs/engine.md, "Where the cold
+    compile goes"). In a cold ``uavlaunch run`` of the paper-model example
+    (benchmarks/cold_compile.py, about 30 s of CPU) no uavlaunch function is
+    compiled twice for argument types that differ only by such a constant,
+    and none in both model variants (the paper launch compiles the PAPER
+    variant alone)."""
+    import json
+    import re
+    import subprocess
+    import sys
+    from collections import Counter
+
+    bench = Path(__file__).resolve().parents[1] / "benchmarks"
+    out = tmp_path / "compiles.json"
+    res = subprocess.run([sys.executable, "cold_compile.py", "--json", str(out)], cwd=bench,
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr
+    compiles = json.loads(out.read_text())["compiles"]
+    ours = [(name, sig) for name, sig, _ in compiles if name.startswith("uavlaunch.")]
+    assert len(ours) > 80  # the whole core was compiled, not loaded
+    as_int64 = Counter((name, re.sub(r"Literal\[int\]\(-?\d+\)", "int64", sig))
+                       for name, sig in ours)
+    assert [key for key, n in as_int64.items() if n > 1] == []
+    general = sorted({name for name, sig in ours if "none" in sig.split(", ")[-1]})
+    paper = {name for name, sig in ours if sig.endswith(", bool)")}
+    assert sorted(set(general) & paper) == []

@@ -173,7 +173,7 @@ def _dense_guess(method, ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs,
     only f evaluations, no steps), to within tol_g of zero or a bracket at
     round-off. Returns (s, f evaluations)."""
     s_lo, s_hi = 0.0, 1.0
-    side = 0
+    side = np.int64(0)  # not a literal 0: one compiled _illinois_update (see _log_event)
     strict = g_lo == 0.0
     n = state_count(p, paper)
     evals = 0
@@ -212,7 +212,7 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
     tol_s = 1e-14 * max(1.0, t) + 1e-15
     s_lo, s_hi = 0.0, h
     trials = 0
-    side = 0
+    side = np.int64(0)  # not a literal 0: one compiled _illinois_update (see _log_event)
     strict = g_lo == 0.0
     s = s_guess if 0.0 < s_guess < h else -1.0
     for _ in range(100):
@@ -296,7 +296,11 @@ def _accumulate(acc, y, aux, stage, p, paper):
 
 @njit(cache=True, error_model="numpy")
 def _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, code, t, y, mode):
-    """Append one event to the log if it has room; returns the new count."""
+    """Append one event to the log if it has room; returns the new count.
+
+    Its callers pass np.int64 values, not literal constants: numba compiles a
+    function once for every literal an argument is given (a compile of its
+    own, about 0.1 s of the cold start each), once for all int64 values."""
     if n_ev < ev_code.shape[0]:
         ev_code[n_ev] = code
         ev_t[n_ev] = t
@@ -354,7 +358,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     ev_t = np.empty(ev_cap)
     ev_y = np.empty((ev_cap, n))
     ev_mode = np.empty(ev_cap, dtype=np.int64)
-    n_ev = 0
+    n_ev = np.int64(0)  # np.int64, not the literal 0: see _log_event
     n_events_total = 0
     acc = np.zeros(N_ACC)
     acc[ACC_T_BREAK] = np.nan
@@ -553,7 +557,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 h = h_try * min(grow, max(0.2, fac))
             rejected = False
             if auto and n_stiff >= STIFF_STEPS and method == METHOD_DOPRI5:
-                method = METHOD_RODAS4  # stiff: the L-stable method (auto)
+                method = np.int64(METHOD_RODAS4)  # stiff: the L-stable method (auto)
                 step_evals, order = _method_constants(method)
                 n_stiff = 0
                 n_calm = 0
@@ -563,7 +567,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 # less than half a Rodas4 step (Jacobian and LU)
                 n_calm = n_calm + 1 if h_try * rho <= CALM_RATIO else 0
                 if n_calm >= CALM_STEPS:
-                    method = METHOD_DOPRI5
+                    method = np.int64(METHOD_DOPRI5)
                     step_evals, order = _method_constants(method)
                     h = min(h, CALM_RATIO / rho)
                     err_old = 1e-4
@@ -653,8 +657,8 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 else:
                     _note_wheel_lift(acc, before, mode, t)
                     if record:
-                        n_ev = _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, EV_MODE_RESELECT,
-                                          t, y, mode)
+                        n_ev = _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev,
+                                          np.int64(EV_MODE_RESELECT), t, y, mode)
                 evaluate(t, y, p, stage, mode, f0, aux, paper)
                 event_functions(t, y, p, stage, aux, g0, paper)
                 need_jac = True

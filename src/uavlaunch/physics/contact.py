@@ -17,9 +17,11 @@ from numba import njit
 MODE_NAMES = ("A lower, B lower", "A upper, B lower", "A lower, B upper", "A upper, B upper")
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def station_side(mode, station):
-    """Normal direction n_i of station 0 (A) or 1 (B): +1 lower rail, -1 upper."""
+    """Normal direction n_i of station 0 (A) or 1 (B): +1 lower rail, -1 upper.
+    Inlined where it is called (with the constants 0 and 1, each of which
+    would otherwise compile a function of its own)."""
     return -1.0 if (mode >> station) & 1 else 1.0
 
 

@@ -120,11 +120,14 @@ def piston_travel(y, p, paper=None):
 
 
 @njit(cache=True, error_model="numpy")
-def cable_stretch(y, p):
-    """Elastic cable stretch n x_p - s(x) [m] (section 11.5; 0 if rigid)."""
+def cable_stretch(y, p, paper=None):
+    """Elastic cable stretch n x_p - s(x) [m] (section 11.5; 0 if rigid).
+    Only the GENERAL variant has an elastic cable; the PAPER variant's call
+    is never reached, and passing ``paper`` on keeps it from compiling the
+    GENERAL cable_state (and its option switches) into a paper launch."""
     if p[P.ELASTIC] == 0.0:
         return 0.0
-    return p[P.RATIO] * y[P.S_XP] - cable_state(y[P.S_X], p, None)[3]  # elastic: GENERAL
+    return p[P.RATIO] * y[P.S_XP] - cable_state(y[P.S_X], p, paper)[3]
 
 
 @njit(cache=True, error_model="numpy")
@@ -529,7 +532,7 @@ def energy_lines(y, p, paper=None):
     if on(paper, p, P.ELASTIC):
         v_p = y[P.S_VP]
         kinetic_tr = 0.5 * piston_body_mass(p) * v_p * v_p
-        stretch = cable_stretch(y, p)
+        stretch = cable_stretch(y, p, paper)
         if stretch > 0.0:
             spring = 0.5 * p[P.K_CABLE] * stretch * stretch
     else:
