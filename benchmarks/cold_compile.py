@@ -88,7 +88,7 @@ def main(argv):
     extra = sum(len(v) - 1 for v in repeated.values())
     print("cold `uavlaunch run examples/pl40_class.toml`, empty numba cache, one run")
     print(f"  compiles: {len(rows)} of {n_fn} distinct functions (reference: {n_fn}, each "
-          f"once); {extra} repeats in {len(repeated)} functions")
+          f"once; {len(rows) / n_fn:.2f} x it); {extra} repeats in {len(repeated)} functions")
     print(f"  exclusive CPU in the compiles: {sum(r[2] for r in rows):.1f} s; whole process "
           f"{cpu:.1f} s (target <= {COLD_TARGET} s: {'met' if cpu <= COLD_TARGET else 'NOT met'})")
     ranked = sorted(by.items(), key=lambda kv: -sum(s for s, _ in kv[1]))

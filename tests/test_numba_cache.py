@@ -83,6 +83,6 @@ def test_a_cold_run_compiles_no_helper_once_per_constant(tmp_path):
     as_int64 = Counter((name, re.sub(r"Literal\[int\]\(-?\d+\)", "int64", sig))
                        for name, sig in ours)
     assert [key for key, n in as_int64.items() if n > 1] == []
-    general = sorted({name for name, sig in ours if "none" in sig.split(", ")[-1]})
+    general = {name for name, sig in ours if "none" in sig.split(", ")[-1]}
     paper = {name for name, sig in ours if sig.endswith(", bool)")}
-    assert sorted(set(general) & paper) == []
+    assert sorted(general & paper) == []

@@ -124,7 +124,10 @@ def test_the_command_line_skips_pydantic_plugins_unless_told(given, expected, mo
     monkeypatch.setattr(command_line, "main",
                         lambda: seen.append(os.environ.get("PYDANTIC_DISABLE_PLUGINS")))
     if given is None:
-        monkeypatch.delenv("PYDANTIC_DISABLE_PLUGINS", raising=False)
+        # set first, so that monkeypatch records the variable and undoes what
+        # main() sets (a delenv of an absent variable records nothing)
+        monkeypatch.setenv("PYDANTIC_DISABLE_PLUGINS", "placeholder")
+        monkeypatch.delenv("PYDANTIC_DISABLE_PLUGINS")
     else:
         monkeypatch.setenv("PYDANTIC_DISABLE_PLUGINS", given)
     entry.main()
