@@ -134,6 +134,29 @@ def test_dopri5_dense_output_is_exact_for_a_quartic_and_of_order_5_otherwise():
     assert worst(0.2) / worst(0.1) > 20.0  # h^5: 32, with room for the constant
 
 
+@pytest.mark.parametrize("h_lam", [0.5, 3.3, 12.0])
+def test_dopri5_stiffness_estimate_is_h_lambda_on_a_linear_problem(h_lam):
+    # engine/runge_kutta.py: dopri5_stiffness (auto's switch to Rodas4) reads
+    # h |lambda| off stages 6 and 7 of the last step. For y' = lambda y the
+    # stages are K_s = lambda Y_s, so K7 - K6 = lambda (y7 - y6) exactly and
+    # the estimate must be h |lambda| to round-off, whatever the state's
+    # nominal size (it scales both differences alike) and on the one state
+    # that moves (the others have K = 0)
+    from uavlaunch.engine.rosenbrock import N_WORK
+    from uavlaunch.engine.runge_kutta import _A, _C, dopri5_stiffness
+
+    lam, h, y0, n = -1.8e4, h_lam / 1.8e4, 2.0, 10
+    K = np.zeros((N_WORK, n))
+    for s in range(7):
+        Y = y0 + h * sum(_A[s, j] * K[j, 3] for j in range(s))
+        K[s, 3] = lam * Y
+    assert _C[5] == _C[6] == 1.0  # both stages at t + h
+    for size in (1.0, 1e5):
+        inv_size = np.full(n, 1.0 / size)
+        assert dopri5_stiffness(K, inv_size, n) == pytest.approx(h_lam, rel=1e-12)
+    assert dopri5_stiffness(np.zeros((N_WORK, n)), np.ones(n), n) == 0.0  # y7 = y6: no estimate
+
+
 def test_spectral_radius_of_the_jacobian_matches_its_eigenvalues():
     # engine/rosenbrock.py: spectral_radius (power iteration) guides auto's
     # way back from Rodas4 to DOPRI5; on states of a stiff launch (a 6.4 cm^2

@@ -53,7 +53,7 @@ from ..physics.dynamics import (
 )
 from ..physics.valve import valve_moving
 from ..physics.variant import options_off
-from .error_control import state_count, state_ok
+from .error_control import nominal_size, state_count, state_ok
 from .rosenbrock import N_WORK, dense_output, jacobian, rodas4_step, spectral_radius
 from .runge_kutta import dopri5_dense, dopri5_step, dopri5_stiffness, rk4_step
 
@@ -411,10 +411,15 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     if auto:
         method = METHOD_DOPRI5
     err_old = 1e-4  # error of the last accepted step (DOPRI5's PI control)
+    h_acc = 0.0  # the last accepted step and its error (predictive control; 0: none)
+    err_acc = 1.0
     n_stiff = 0  # DOPRI5 steps that looked stiff (auto), see dopri5_stiffness
     n_calm = 0  # (DOPRI5) steps since the last stiff one; (Rodas4) calm steps in a row
     rho = 0.0   # spectral radius of the last Jacobian (auto)
     n_switch = 0  # switches between DOPRI5 and Rodas4 (auto)
+    inv_size = np.empty(n)  # 1 / nominal size of each state (the stiffness test)
+    for i in range(n):
+        inv_size[i] = 1.0 / nominal_size(p, i)
     step_evals, order = _method_constants(method)
 
     while status < 0:
@@ -487,7 +492,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 nfev += 1
             event_functions(t + h_try, y1, p, stage, aux, g1, paper)
             if auto and method == METHOD_DOPRI5:
-                if dopri5_stiffness(K, h_try, p, state_count(p, paper)) > STIFF_RATIO:
+                if dopri5_stiffness(K, inv_size, state_count(p, paper)) > STIFF_RATIO:
                     n_stiff += 1
                     n_calm = 0
                 else:
@@ -554,7 +559,19 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                     fac = 0.9 * max(err, 1e-10) ** (PI_BETA * 0.75 - 1.0 / order) * (
                         err_old ** PI_BETA)
                     err_old = max(err, 1e-4)
+                if h_acc > 0.0:
+                    # Gustafsson's predictive control (Hairer & Wanner, Solving
+                    # ODEs II, section IV.8; their RADAU5): an error constant
+                    # err / h^order that grows from step to step (the subsonic
+                    # flow law's square root as q -> 1) would fail the next
+                    # step; the smaller of the two factors
+                    fac = min(fac, 0.9 * (h_try / h_acc) * (
+                        err_acc / max(err, 1e-10) ** 2) ** (1.0 / order))
+                h_acc = h_try
+                err_acc = max(err, 1e-2)
                 h = h_try * min(grow, max(0.2, fac))
+            elif ev >= 0:
+                h_acc = 0.0  # a new piece of the solution: no error history
             rejected = False
             if auto and n_stiff >= STIFF_STEPS and method == METHOD_DOPRI5:
                 method = np.int64(METHOD_RODAS4)  # stiff: the L-stable method (auto)
@@ -562,6 +579,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 n_stiff = 0
                 n_calm = 0
                 n_switch += 1
+                h_acc = 0.0
             elif auto and method == METHOD_RODAS4:
                 # no longer stiff: DOPRI5 is stable at these steps and costs
                 # less than half a Rodas4 step (Jacobian and LU)
@@ -571,6 +589,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                     step_evals, order = _method_constants(method)
                     h = min(h, CALM_RATIO / rho)
                     err_old = 1e-4
+                    h_acc = 0.0
                     n_stiff = 0
                     n_calm = 0
                     n_switch += 1

@@ -7,7 +7,7 @@ import numpy as np
 from numba import njit
 
 from ..physics.dynamics import evaluate
-from .error_control import error_norm, nominal_size, state_count
+from .error_control import error_norm, state_count
 
 # Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett & Wanner,
 # Solving ODEs I, table 5.2)
@@ -72,23 +72,31 @@ def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol, paper=None)
     return error_norm(err, y, y1, p, rtol, atol, n, paper)
 
 
+# the 7th stage row minus the 6th: y7 - y6 = h sum_j _DA[j] K[j] (both at t + h)
+_DA = _A[6, :6] - _A[5, :6]
+
+
 @njit(cache=True, error_model="numpy")
-def dopri5_stiffness(K, h, p, n):
+def dopri5_stiffness(K, inv_size, n):
     """h |lambda| of the last DOPRI5 step (Hairer, Norsett & Wanner, Solving
     ODEs I, section IV.2 / their code DOPRI5): the ratio of the change of f
     to the change of y between stages 6 and 7 (both at t + h), on the states
-    scaled by their nominal sizes. Above about 3.25 the step is held back by
-    stability, not accuracy: the problem is stiff there."""
+    scaled by their nominal sizes (inv_size[i] = 1 / nominal_size(p, i),
+    computed once per launch). h cancels: y7 - y6 = h sum_j _DA[j] K[j], so
+    h |K7 - K6| / |y7 - y6| = |K7 - K6| / |sum_j _DA[j] K[j]|. Above about
+    3.25 the step is held back by stability, not accuracy: the problem is
+    stiff there."""
     num = 0.0
     den = 0.0
     for i in range(n):
         dy = 0.0
         for j in range(6):
-            dy += (_A[6, j] - _A[5, j]) * K[j, i]
-        sc = nominal_size(p, i)
-        num += ((K[6, i] - K[5, i]) / sc) ** 2
-        den += (h * dy / sc) ** 2
-    return h * math.sqrt(num / den) if den > 0.0 else 0.0
+            dy += _DA[j] * K[j, i]
+        df = (K[6, i] - K[5, i]) * inv_size[i]
+        dy *= inv_size[i]
+        num += df * df
+        den += dy * dy
+    return math.sqrt(num / den) if den > 0.0 else 0.0
 
 
 # dense output of DOPRI5 (order 4; Hairer, Norsett & Wanner, Solving ODEs I,
