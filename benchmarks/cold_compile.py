@@ -16,7 +16,8 @@ the whole child process (noisy on a shared machine; the counts are not).
     python benchmarks/cold_compile.py [--all] [--json FILE]
 
 --all lists every function, not the top 12; --json also writes the
-compiles (function, argument types, exclusive CPU s) to FILE.
+compiles (function, argument types, exclusive CPU s, return type, whether
+numba counts its references: False for physics/kernel.py's) to FILE.
 """
 
 import json
@@ -47,7 +48,11 @@ class Compiles(event.Listener):
         if stack:
             stack[-1][3] += total
         fn = disp.py_func
-        rows.append([fn.__module__ + "." + fn.__qualname__, str(args), total - inner])
+        cres = disp.overloads.get(tuple(args))
+        returns = str(cres.signature.return_type) if cres is not None else "?"
+        counted = disp.targetoptions.get("_nrt", True) is not False
+        rows.append([fn.__module__ + "." + fn.__qualname__, str(args), total - inner, returns,
+                     counted])
 
 event.register("numba:compile", Compiles())
 sys.argv = ["uavlaunch", "run", sys.argv[1]]
@@ -81,7 +86,7 @@ def main(argv):
     if "--json" in argv:
         Path(argv[argv.index("--json") + 1]).write_text(json.dumps({"compiles": rows, "cpu": cpu}))
     by = defaultdict(list)
-    for name, sig, seconds in rows:
+    for name, sig, seconds, _, _ in rows:
         by[name].append((seconds, sig))
     n_fn = len(by)
     repeated = {k: v for k, v in by.items() if len(v) > 1}
@@ -91,6 +96,9 @@ def main(argv):
           f"once; {len(rows) / n_fn:.2f} x it); {extra} repeats in {len(repeated)} functions")
     print(f"  exclusive CPU in the compiles: {sum(r[2] for r in rows):.1f} s; whole process "
           f"{cpu:.1f} s (target <= {COLD_TARGET} s: {'met' if cpu <= COLD_TARGET else 'NOT met'})")
+    kernel = [r for r in rows if not r[4]]
+    print(f"  without reference counting (physics/kernel.py): {len(kernel)} compiles of "
+          f"{len({r[0] for r in kernel})} functions")
     ranked = sorted(by.items(), key=lambda kv: -sum(s for s, _ in kv[1]))
     shown = ranked if "--all" in argv else ranked[:12]
     print("\n  CPU s  compiles  function")

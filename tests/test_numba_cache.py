@@ -3,6 +3,7 @@
 new cache folder, so it never meets stale machine code. (numba alone checks
 only the file that defines a function, not the callees it inlined.)"""
 
+import re
 import shutil
 from pathlib import Path
 
@@ -57,6 +58,24 @@ def test_clear_cache_removes_only_the_numba_folders(tmp_path, monkeypatch):
     assert sorted(p.name for p in base.iterdir()) == ["keep"]
 
 
+def holds_reference(numba_type: str) -> bool:
+    """Whether a numba type, as numba writes it, is or holds an array, a
+    list or a dict: objects whose references numba's runtime counts."""
+    return re.search(r"\b(array|list|reflected list|DictType|MemInfoPointer)\(", numba_type) \
+        is not None
+
+
+def test_the_reference_check_reads_numba_types():
+    from numba.core import types
+
+    vec = types.float64[:]
+    assert holds_reference(str(vec))
+    assert holds_reference(str(types.Tuple((types.float64, vec))))
+    assert holds_reference(str(types.UniTuple(vec, 2)))
+    assert not holds_reference(str(types.UniTuple(types.float64, 5)))
+    assert not holds_reference(str(types.Tuple((types.float64, types.boolean, types.int64))))
+
+
 def test_a_cold_run_compiles_no_helper_once_per_constant(tmp_path):
     """numba compiles a function once per combination of argument types, and
     a literal constant is a type of its own: a helper called once with ``0``
@@ -65,9 +84,9 @@ def test_a_cold_run_compiles_no_helper_once_per_constant(tmp_path):
     (benchmarks/cold_compile.py, about 30 s of CPU) no uavlaunch function is
     compiled twice for argument types that differ only by such a constant,
     and none in both model variants (the paper launch compiles the PAPER
-    variant alone)."""
+    variant alone). The same run checks the rule of physics/kernel.py: no
+    function compiled without reference counting returns an array."""
     import json
-    import re
     import subprocess
     import sys
     from collections import Counter
@@ -78,7 +97,7 @@ def test_a_cold_run_compiles_no_helper_once_per_constant(tmp_path):
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout + res.stderr
     compiles = json.loads(out.read_text())["compiles"]
-    ours = [(name, sig) for name, sig, _ in compiles if name.startswith("uavlaunch.")]
+    ours = [(name, sig) for name, sig, _, _, _ in compiles if name.startswith("uavlaunch.")]
     assert len(ours) > 80  # the whole core was compiled, not loaded
     as_int64 = Counter((name, re.sub(r"Literal\[int\]\(-?\d+\)", "int64", sig))
                        for name, sig in ours)
@@ -86,3 +105,6 @@ def test_a_cold_run_compiles_no_helper_once_per_constant(tmp_path):
     general = {name for name, sig in ours if "none" in sig.split(", ")[-1]}
     paper = {name for name, sig in ours if sig.endswith(", bool)")}
     assert sorted(general & paper) == []
+    kernel = [(name, returns) for name, _, _, returns, counted in compiles if not counted]
+    assert len(kernel) > 40  # the hot path compiled as kernel functions
+    assert [k for k in kernel if holds_reference(k[1])] == []

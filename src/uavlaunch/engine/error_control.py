@@ -3,14 +3,13 @@
 
 import math
 
-from numba import njit
-
 from ..physics import params as P
 from ..physics.dynamics import piston_body_mass
+from ..physics.kernel import kernel
 from ..physics.variant import on
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _piston_scale(p):
     """Piston travel that stretches the elastic cable by its stretch under
     the full initial pressure force [m] (model.md 11.5): the cable force is
@@ -22,7 +21,7 @@ def _piston_scale(p):
     return max(pull, 1.0) / (p[P.K_CABLE] * n)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _cable_frequency(p):
     """Natural frequency of the piston on the elastic cable [rad/s]:
     sqrt(n^2 k / (eta m)), m the piston's body mass (model.md 11.5)."""
@@ -30,7 +29,7 @@ def _cable_frequency(p):
     return math.sqrt(n * n * p[P.K_CABLE] / (p[P.ETA] * piston_body_mass(p)))
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def nominal_size(p, i):
     """Nominal magnitude of state i, so one dimensionless atol fits all states."""
     if i >= P.N_PAPER_STATES:  # the options' states (model.md section 11)
@@ -56,7 +55,7 @@ def nominal_size(p, i):
     return p[P.SCALE_E]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def state_count(p, paper=None):
     """Length of the state vector the integrators step: the paper model's
     N_PAPER_STATES, or all N_STATES when an option with states of its own
@@ -65,7 +64,7 @@ def state_count(p, paper=None):
     return P.N_STATES if states_in_use(p, paper) > P.N_PAPER_STATES else P.N_PAPER_STATES
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def states_in_use(p, paper=None):
     """Number of states the launcher's model uses: the paper's 6 physical
     states and 4 audit integrals, plus those of the options switched on
@@ -84,7 +83,7 @@ def states_in_use(p, paper=None):
     return n
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def error_norm(err, y0, y1, p, rtol, atol, n, paper=None):
     """RMS of the local error scaled per state (atol x nominal size + rtol x
     |y|) over the states in use (the unused ones have zero error); n is
@@ -103,7 +102,7 @@ def error_norm(err, y0, y1, p, rtol, atol, n, paper=None):
     return math.sqrt(total / states_in_use(p, paper))
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def state_ok(y, p, paper=None):
     """Finite, with positive gas masses and pressures (the rod side's too
     when it is modelled)."""

@@ -51,6 +51,7 @@ from ..physics.dynamics import (
     rod_volume,
     total_energy,
 )
+from ..physics.kernel import kernel
 from ..physics.valve import valve_moving
 from ..physics.variant import options_off
 from .error_control import nominal_size, state_count, state_ok
@@ -102,7 +103,7 @@ ACC_MIN_DECEL = 12   # least margin a - a_free of the deceleration event past th
 N_ACC = 13
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _take_step(method, t, y, f0, h, p, stage, mode, K, J, LU, y1, aux, rtol, atol, paper):
     """One step of the chosen method; returns its scaled error norm (0 for RK4)."""
     if method == METHOD_RK4:
@@ -113,7 +114,7 @@ def _take_step(method, t, y, f0, h, p, stage, mode, K, J, LU, y1, aux, rtol, ato
     return rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol, paper)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux, g, rtol, atol,
                  paper):
     """Event function ``ev`` at the state one real step of size s from (t, y)."""
@@ -123,7 +124,7 @@ def _event_after(method, ev, t, y, f0, s, p, stage, mode, K, J, LU, ys, fs, aux,
     return g[ev]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _location_tolerance(method, ev, p, rtol):
     """|g| within which event ``ev`` counts as located, of the event's
     natural size: LOCATE_FRACTION of rtol, at most 1e-10; KINK_FRACTION of
@@ -139,7 +140,7 @@ def _location_tolerance(method, ev, p, rtol):
     return frac * event_scale(p, ev)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _illinois_point(s_lo, g_lo, s_hi, g_hi):
     """Next trial of the Illinois method: the secant through the bracket
     ends, or its middle if that falls outside."""
@@ -149,7 +150,7 @@ def _illinois_point(s_lo, g_lo, s_hi, g_hi):
     return s if s_lo < s < s_hi else 0.5 * (s_lo + s_hi)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side, strict):
     """Shrink the bracket [s_lo (g > 0), s_hi (g <= 0)] with the trial (s, gs);
     halve the kept end's value when the same end moves twice (Illinois).
@@ -165,7 +166,7 @@ def _illinois_update(s, gs, s_lo, g_lo, s_hi, g_hi, side, strict):
     return s, gs, s_hi, g_hi, 1
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _dense_guess(method, ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs, aux, g, tol_g,
                  paper):
     """Root of event ``ev`` on the dense output of the last step (Rodas4's
@@ -231,7 +232,7 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
     return s_hi, trials, False
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _method_constants(method):
     """(f evaluations per step, order of the error estimate's step-size rule)."""
     if method == METHOD_RK4:
@@ -241,7 +242,7 @@ def _method_constants(method):
     return 6, 4.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _crossing_step(g0, g1, h):
     """A step 2 % past the earliest event crossing in a step of size h with
     event functions g0 at its start and g1 at its end, from the linear
@@ -253,7 +254,7 @@ def _crossing_step(g0, g1, h):
     return h if s >= 1.0 else h * min(1.0, 1.02 * s + 1e-3)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _rest_tolerance(p, aux):
     """Acceleration below which a shuttle at rest counts as pushed back
     [m/s^2]: the relative 1e-9 of the normal-force test (contact.force_scale)
@@ -261,7 +262,7 @@ def _rest_tolerance(p, aux):
     return 1e-9 * force_scale(p[P.MASS], p[P.G], aux[P.AX_TCABLE]) / p[P.MASS]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _copy(dst, src):
     """dst[i] = src[i] for every i of src, as a plain loop (an array
     assignment would compile numba's broadcast checks and their error
@@ -279,7 +280,7 @@ def _grow(arr, n_new):
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _accumulate(acc, y, aux, stage, p, paper):
     """Fold one stored point into the summary accumulators."""
     if stage == P.STAGE_SLIDING:
@@ -294,7 +295,7 @@ def _accumulate(acc, y, aux, stage, p, paper):
     acc[ACC_MAX_DE] = max(acc[ACC_MAX_DE], abs(E - acc[ACC_E0]))
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, code, t, y, mode):
     """Append one event to the log if it has room; returns the new count.
 
@@ -310,7 +311,7 @@ def _log_event(ev_code, ev_t, ev_y, ev_mode, n_ev, code, t, y, mode):
     return n_ev
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _note_wheel_lift(acc, before, mode, t):
     """Record the first time station B moves from the lower to the upper rail."""
     if (before & 2) == 0 and (mode & 2) == 2 and math.isnan(acc[ACC_T_LIFT]):

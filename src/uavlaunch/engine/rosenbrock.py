@@ -22,6 +22,7 @@ from numba import njit
 
 from ..physics import params as P
 from ..physics.dynamics import evaluate
+from ..physics.kernel import kernel
 from ..physics.valve import valve_moving
 from ..physics.variant import on
 from .error_control import error_norm, nominal_size, state_count
@@ -67,14 +68,14 @@ _RDIAG = 14  # reciprocals of U's diagonal (the solves multiply, not divide)
 N_WORK = 15
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def dynamic_size(p, paper=None):
     """Number of states that feed back into f: the paper's six, + 2 for the
     rod side, + 2 for the elastic cable's piston (see dynamic_state)."""
     return 6 + (2 if on(paper, p, P.ROD_SIDE) else 0) + (2 if on(paper, p, P.ELASTIC) else 0)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def dynamic_state(p, j):
     """State index of the j-th state that feeds back into f: m_t, P_t, m_c,
     P_c, x, v, then the rod side's m_r, P_r and the piston's x_p, v_p when
@@ -86,7 +87,7 @@ def dynamic_state(p, j):
     return P.S_XP + j - 6
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def is_dynamic(p, i):
     """True if state i feeds back into f (see dynamic_state)."""
     if i < 6:
@@ -98,7 +99,7 @@ def is_dynamic(p, i):
     return False
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def jacobian(t, y, f0, p, stage, mode, J, K, aux, paper=None):
     """Forward-difference Jacobian J[:, s] = df/dy_s for every state s that
     feeds back into f (the other columns stay zero) and, while the valve is
@@ -128,7 +129,7 @@ def jacobian(t, y, f0, p, stage, mode, J, K, aux, paper=None):
             dfdt[i] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def spectral_radius(J, K, p, paper=None):
     """Estimate of the largest |eigenvalue| of df/dy [1/s] from the
     Jacobian's dynamic block (power iteration, 8 products from the states'
@@ -188,7 +189,7 @@ def _lu(LU, piv, rdiag, nd):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _factor(J, fac, LU, K, p, nd):
     """LU factors of fac I - J restricted to the nd states that feed back
     into f (compact numbering, see dynamic_state) into LU. Returns False if
@@ -225,7 +226,7 @@ def _substitute(LU, piv, rdiag, z, nd):
         z[i] *= rdiag[i]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _solve(LU, J, fac, K, b, x, p, n, nd):
     """x = (fac I - J)^-1 b over the first n states, using the factors of the
     dynamic block; the other rows follow from it because their columns of J
@@ -257,7 +258,7 @@ def _solve(LU, J, fac, K, b, x, p, n, nd):
         x[dynamic_state(p, i)] = z[i]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol, paper=None):
     """One Rodas4 step of size h from (t, y) with f0 = f(t, y) and J, df/dt
     from :func:`jacobian` at (t, y). Writes y1 and the dense-output rows;
@@ -317,7 +318,7 @@ def rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, rtol, atol, pape
     return error_norm(k6, y, y1, p, rtol, atol, n, paper)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def dense_output(y0, y1, K, s, out, n):
     """State at the fraction s in [0, 1] of the last step (order 3):
     (1 - s) y0 + s (y1 + (1 - s) (d2 + s d3)), for the first n states."""

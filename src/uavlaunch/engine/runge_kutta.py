@@ -4,9 +4,9 @@ paper's method) and Dormand-Prince 5(4) with an embedded error estimate."""
 import math
 
 import numpy as np
-from numba import njit
 
 from ..physics.dynamics import evaluate
+from ..physics.kernel import kernel
 from .error_control import error_norm, state_count
 
 # Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett & Wanner,
@@ -29,7 +29,7 @@ _E = np.array(
 )
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux, paper=None):
     """Classical RK4 step of size h from (t, y), f0 = f(t, y); writes y1."""
     n = state_count(p, paper)
@@ -47,7 +47,7 @@ def rk4_step(t, y, f0, h, p, stage, mode, K, y1, aux, paper=None):
         y1[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol, paper=None):
     """Dormand-Prince 5(4) step; writes the 5th-order y1 and returns the
     scaled error norm. K is a work array of at least (9, N_STATES)."""
@@ -76,7 +76,7 @@ def dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, rtol, atol, paper=None)
 _DA = _A[6, :6] - _A[5, :6]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def dopri5_stiffness(K, inv_size, n):
     """h |lambda| of the last DOPRI5 step (Hairer, Norsett & Wanner, Solving
     ODEs I, section IV.2 / their code DOPRI5): the ratio of the change of f
@@ -109,7 +109,7 @@ _D6 = -1453857185.0 / 822651844.0
 _D7 = 69997945.0 / 29380423.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def dopri5_dense(y0, y1, K, h, s, out, n):
     """State at the fraction s in [0, 1] of the last DOPRI5 step from y0 to
     y1 with stages K[0..6] (K[6] = f at y1), for the first n states:

@@ -14,6 +14,8 @@ import math
 
 from numba import njit
 
+from .kernel import kernel
+
 MODE_NAMES = ("A lower, B lower", "A upper, B lower", "A lower, B upper", "A upper, B upper")
 
 
@@ -25,14 +27,14 @@ def station_side(mode, station):
     return -1.0 if (mode >> station) & 1 else 1.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _det3(a11, a12, a13, a21, a22, a23, a31, a32, a33):
     return a11 * (a22 * a33 - a23 * a32) - a12 * (a21 * a33 - a23 * a31) + a13 * (
         a21 * a32 - a22 * a31
     )
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def solve_contact(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta):
     """:func:`solve_contact_ext` for a given cable tension T, cable angle beta
     and rail angle theta [rad], with no transmission inertia or aerodynamic
@@ -43,7 +45,7 @@ def solve_contact(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y
     )
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F,
                       g, ct, st, fx, fy, mz):
     """Acceleration and normal forces of the shuttle in one contact mode
@@ -103,13 +105,13 @@ def solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb
     return a, N1, N2, mu * N1, mu * N2
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def force_scale(M, g, T):
     """Force scale used for the tolerance of the N >= 0 test [N]."""
     return M * g + abs(T) + 1.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def mode_is_valid_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F,
                       g, ct, st, fx, fy, mz):
     """True when every normal force of ``mode`` is non-negative (to round-off)."""
@@ -121,7 +123,7 @@ def mode_is_valid_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb
     return N1 >= -tol and N2 >= -tol
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def select_mode_ext(current, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F,
                     g, ct, st, fx, fy, mz):
     """The contact mode whose normal forces are all non-negative, keeping the
@@ -137,7 +139,7 @@ def select_mode_ext(current, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, c
     return -1
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def select_mode(current, mu, gravity_only, M, x_cg, y_cg, x_B, r, T, beta, x_F, y_F, g, theta):
     """:func:`select_mode_ext` for a given cable tension T, cable angle beta
     and rail angle theta [rad] (the paper model)."""

@@ -15,6 +15,7 @@ from . import params as P
 from .contact import select_mode_ext, solve_contact_ext
 from .gas import R_LAMINAR, nozzle_flow
 from .heat import wall_heat_flow
+from .kernel import kernel
 from .pneumatics import cylinder_pressure_rate, gas_temperature, internal_energy, tank_pressure_rate
 from .seals import seal_force, seal_force_magnitude
 from .transmission import cable_geometry, travel_at_payout
@@ -54,7 +55,7 @@ N_EVENTS = EV_PISTON_END + 1
 EV_MODE_RESELECT = N_EVENTS
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _geometry(p, T0, m_t, cb, sb, fx, fy, mz):
     """The arguments of contact.solve_contact_ext / select_mode_ext after
     (mode, mu): this launcher's shuttle with the given pull inputs."""
@@ -63,13 +64,13 @@ def _geometry(p, T0, m_t, cb, sb, fx, fy, mz):
             p[P.SIN_THETA], fx, fy, mz)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _pull_only(p, T):
     """Pull T [N] at the cable angle of x = 0, no inertia or aerodynamic terms."""
     return _geometry(p, T, 0.0, p[P.COS_BETA], p[P.SIN_BETA], 0.0, 0.0, 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _pull_from(p, aux):
     """The pull, inertia, cable direction and aerodynamic inputs that
     :func:`evaluate` left in aux."""
@@ -77,40 +78,43 @@ def _pull_from(p, aux):
                      aux[P.AX_FY], aux[P.AX_MZ])
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def shuttle_contact(p, mode, mu, T):
     """solve_contact for this launcher's geometry at cable tension T [N]
     (cable angle at x = 0, no inertia or aerodynamic terms)."""
     return solve_contact_ext(mode, mu, *_pull_only(p, T))
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def shuttle_mode(p, current, mu, T):
     """select_mode for this launcher's geometry at cable tension T [N]
     (cable angle at x = 0, no inertia or aerodynamic terms)."""
     return select_mode_ext(current, mu, *_pull_only(p, T))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def contact_at(p, mode, mu, aux):
     """solve_contact_ext with the inputs :func:`evaluate` left in aux."""
-    return solve_contact_ext(mode, mu, *_pull_from(p, aux))
+    (gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F, g, ct, st, fx, fy,
+     mz) = _pull_from(p, aux)
+    return solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb,
+                             x_F, y_F, g, ct, st, fx, fy, mz)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def mode_at(p, current, mu, aux):
     """select_mode_ext with the inputs :func:`evaluate` left in aux."""
     return select_mode_ext(current, mu, *_pull_from(p, aux))
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def cable_state(x, p, paper=None):
     """(cos beta, sin beta, d cos(beta)/dx, drawn cable length s) at travel x."""
     return cable_geometry(x, p[P.COS_BETA], p[P.SIN_BETA], on(paper, p, P.CABLE_GEOM),
                           p[P.D_PULLEY], p[P.H_PULLEY], p[P.L_CABLE0])
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def piston_travel(y, p, paper=None):
     """Piston position x_p [m]: its own state with an elastic cable, else
     the drawn cable length / ratio (rigid cable, section 5)."""
@@ -119,7 +123,7 @@ def piston_travel(y, p, paper=None):
     return cable_state(y[P.S_X], p, paper)[3] / p[P.RATIO]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def cable_stretch(y, p, paper=None):
     """Elastic cable stretch n x_p - s(x) [m] (section 11.5; 0 if rigid).
     Only the GENERAL variant has an elastic cable; the PAPER variant's call
@@ -130,7 +134,7 @@ def cable_stretch(y, p, paper=None):
     return p[P.RATIO] * y[P.S_XP] - cable_state(y[P.S_X], p, paper)[3]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def piston_body_mass(p):
     """Mass of the piston as its own body (elastic cable, section 11.5):
     piston + rod, with the pulley and cable inertia lumped on it as
@@ -139,7 +143,7 @@ def piston_body_mass(p):
     return p[P.M_PISTON] + n * n * p[P.M_CABLE_EQ] / p[P.ETA]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def exhaust_area(x_p, p):
     """Effective area of the rod side's exhaust [m^2] (section 11.4): the
     main port, or only the cushion orifice once the piston is past the
@@ -149,7 +153,7 @@ def exhaust_area(x_p, p):
     return p[P.S_EXHAUST]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def cable_pull(stretch, d_stretch, p):
     """Spring-damper force of the elastic cable before clipping at zero [N]:
     k stretch + c d(stretch)/dt while stretched, k stretch (<= 0) when slack
@@ -160,13 +164,13 @@ def cable_pull(stretch, d_stretch, p):
     return p[P.K_CABLE] * stretch
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def rod_volume(x_p, p):
     """Rod-side chamber volume V_r = V_r0 + (A_p - A_rod)(stroke - x_p) [m^3]."""
     return p[P.V_R0] + (p[P.A_P] - p[P.A_ROD]) * (p[P.STROKE] - x_p)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def aero_forces(v, p, paper=None):
     """(thrust - drag, lift, drag, thrust, airspeed) on the payload [N, m/s]
     (section 11.6): airspeed V = v + headwind (along the rail), drag
@@ -182,7 +186,7 @@ def aero_forces(v, p, paper=None):
     return Th - D, L, D, Th, V
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def evaluate(t, y, p, stage, mode, dy, aux, paper=None):
     """Fill dy (state derivative) and aux (auxiliary outputs, params.AX_*).
 
@@ -398,7 +402,7 @@ def evaluate(t, y, p, stage, mode, dy, aux, paper=None):
     aux[P.AX_PR] = P_r
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def travel_limits(p, paper=None):
     """(shuttle travel at the piston's end of stroke, travel at the rail end) [m]:
     with a rigid cable the shuttle is there when the piston reaches its stroke;
@@ -409,7 +413,7 @@ def travel_limits(p, paper=None):
     return x_stroke, p[P.X_RAIL]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def flow_boundary(p, j):
     """Pressure ratio P_c / P_t of flow-regime boundary j (see EV_FLOW_REGIME)."""
     if j == 0:
@@ -421,7 +425,7 @@ def flow_boundary(p, j):
     return 1.0 / R_LAMINAR
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def event_functions(t, y, p, stage, aux, g, paper=None):
     """Event functions of model.md section 7; each event fires when its
     function falls from > 0 to <= 0. Inactive events hold 1.0."""
@@ -470,7 +474,7 @@ def event_functions(t, y, p, stage, aux, g, paper=None):
         g[EV_RAIL_END] = x_rail - y[P.S_X]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def event_scale(p, ev):
     """Natural size of event function ``ev``: an event is located once its
     function is within 1e-10 of this of zero."""
@@ -516,7 +520,7 @@ E_PISTON_STOP = 18      # piston's kinetic energy lost at its stops, head or end
 N_ENERGY = 19
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def energy_lines(y, p, paper=None):
     """The energy-audit lines at state y [J], as a tuple in E_* order."""
     k = p[P.K]
@@ -562,7 +566,7 @@ def energy_lines(y, p, paper=None):
     )
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def energy_terms(y, p, e, paper=None):
     """Fill e (length N_ENERGY) with the energy-audit lines at state y [J]."""
     lines = energy_lines(y, p, paper)
@@ -570,7 +574,7 @@ def energy_terms(y, p, e, paper=None):
         e[i] = lines[i]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def total_energy(y, p, paper=None):
     """E of model.md sections 8 and 11: the sum of the energy-audit lines of
     :func:`energy_lines` [J]. It is constant along every exact solution."""
@@ -580,7 +584,7 @@ def total_energy(y, p, paper=None):
     return total
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def initial_mode(p):
     """Contact mode at rest with no pull (-1 if the shuttle cannot rest on the rail)."""
     return shuttle_mode(p, 0, p[P.MU_S], 0.0)
@@ -592,7 +596,7 @@ GEOM_REST = 1   # the weight alone does not keep both stations on the lower rail
 GEOM_JAM = 2    # under pull no contact mode has all normals >= 0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def geometry_check(p):
     """(code, friction coefficient, pull [N]) of the first failed check:
     the shuttle must rest on the lower rail under its weight alone, and a

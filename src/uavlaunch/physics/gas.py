@@ -10,7 +10,7 @@ the plain forms (``nozzle_mass_flow``, ``iso6358_mass_flow``) wrap it.
 
 import math
 
-from numba import njit
+from .kernel import kernel
 
 # Above this pressure ratio the flow functions are continued by a straight
 # line to zero at r = 1 (model.md section 2: the subsonic branch has an
@@ -22,20 +22,20 @@ RHO_REF = 1.185   # [kg/m^3]
 T_REF = 293.15    # [K]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def critical_ratio(k):
     """Critical pressure ratio B = (2/(k+1))^(k/(k-1)) [-] (0.528 for k = 1.4)."""
     return (2.0 / (k + 1.0)) ** (k / (k - 1.0))
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def choked_coefficient(k, R):
     """sqrt(k/R) (2/(k+1))^((k+1)/(2(k-1))) [s sqrt(K)/m]: a nozzle of effective
     area S passes S p_u c / sqrt(T_u) when choked (model.md section 2)."""
     return math.sqrt(k / R) * (2.0 / (k + 1.0)) ** ((k + 1.0) / (2.0 * (k - 1.0)))
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def nozzle_constants(k, R):
     """Constants of the isentropic nozzle law for gas (k, R):
     (1/k, B, choked coefficient sqrt(k/R) (2/(k+1))^((k+1)/(2(k-1))),
@@ -49,7 +49,7 @@ def nozzle_constants(k, R):
     return inv_k, critical_ratio(k), c_choked, c_sub, c_tail
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def nozzle_flow(S, p_u, T_u, p_d, inv_k, B, c_choked, c_sub, c_tail, jet):
     """Isentropic nozzle, effective area S = Cd*A [m^2] (model.md section 2):
 
@@ -74,7 +74,7 @@ def nozzle_flow(S, p_u, T_u, p_d, inv_k, B, c_choked, c_sub, c_tail, jet):
     return S * p_u * c_sub * math.sqrt(r1k * r1k - r * r1k) / root_T, False, r1k
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def nozzle_mass_flow(S, p_u, T_u, p_d, k, R):
     """Mass flow through an isentropic nozzle of effective area S = Cd*A.
 
@@ -87,7 +87,7 @@ def nozzle_mass_flow(S, p_u, T_u, p_d, k, R):
     return mdot, choked
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def iso6358_factor(r, b, m):
     """Subsonic reduction (1 - ((r-b)/(1-b))^2)^m of ISO 6358 (1 when choked),
     continued linearly to zero above R_LAMINAR."""
@@ -99,7 +99,7 @@ def iso6358_factor(r, b, m):
     return math.sqrt(base) if m == 0.5 else base**m  # m = 0.5 is the usual index
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def iso6358_mass_flow(C, b, m, p_u, T_u, p_d):
     """ISO 6358 mass flow [kg/s] from sonic conductance C [m^3/(s Pa)],
     critical ratio b [-] and subsonic index m [-]:
@@ -112,7 +112,7 @@ def iso6358_mass_flow(C, b, m, p_u, T_u, p_d):
     return C * RHO_REF * p_u * math.sqrt(T_REF / T_u) * iso6358_factor(r, b, m), r <= b
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def jet_speed_from(r1k, r, T_u, k, R, choked):
     """Jet speed at the valve throat [m/s] from the upstream stagnation
     temperature (model.md section 4): choked sqrt(2kRT_u/(k+1)), subsonic
@@ -123,7 +123,7 @@ def jet_speed_from(r1k, r, T_u, k, R, choked):
     return math.sqrt(max(0.0, 2.0 * cp * T_u * (1.0 - r / r1k))) if r > 0.0 else 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def jet_speed(r, T_u, k, R, choked):
     """Jet speed at the valve throat [m/s] for pressure ratio r (see jet_speed_from)."""
     return jet_speed_from(r ** (1.0 / k), r, T_u, k, R, choked)

@@ -16,7 +16,7 @@ stirs the gas; it is the quiescent-gas limit.
 """
 
 
-from numba import njit
+from .kernel import kernel
 
 # air at about 300 K (Incropera & DeWitt, Table A.4)
 K_AIR = 0.0263     # thermal conductivity [W/(m K)]
@@ -24,7 +24,7 @@ MU_AIR = 1.846e-5  # dynamic viscosity [Pa s]
 NUSSELT_C = 0.10   # Nu = C Ra^(1/3), turbulent natural convection
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def natural_convection_h(T, T_w, P, R, cp, g):
     """Natural-convection coefficient h [W/(m^2 K)] for gas at temperature
     T [K] and pressure P [Pa] against a wall at T_w [K] (module docstring)."""
@@ -36,7 +36,7 @@ def natural_convection_h(T, T_w, P, R, cp, g):
     return NUSSELT_C * K_AIR * (g * beta * dT * rho * rho * cp / (MU_AIR * K_AIR)) ** (1.0 / 3.0)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def wall_heat_flow(kind, h_const, area, T, T_w, P, R, cp, g):
     """Heat flow from the wall into the gas [W]: 0 when kind is 0
     (adiabatic), h A (T_w - T) with the constant h (kind 1) or the

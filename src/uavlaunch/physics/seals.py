@@ -13,10 +13,10 @@ can start and stop smoothly.
 
 import math
 
-from numba import njit
+from .kernel import kernel
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def seal_force_magnitude(v, F_C, F_S, v_S, c):
     """|F| of the Stribeck curve at speed |v| [N] (c |v| included)."""
     va = abs(v)
@@ -24,7 +24,7 @@ def seal_force_magnitude(v, F_C, F_S, v_S, c):
     return F_C + peak + c * va
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def seal_force(v, F_C, F_S, v_S, c, v_reg):
     """Seal friction force opposing a piston speed v [N]: the Stribeck curve
     with sign tanh(v/v_reg) (v_reg <= 0: the exact sign)."""

@@ -11,10 +11,10 @@ T = eta F_p / n (the forces, with the transmission's inertia, are in
 
 import math
 
-from numba import njit
+from .kernel import kernel
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def cable_geometry(x, cos_beta0, sin_beta0, geometric, D, H, L0):
     """Cable direction and pay-out at shuttle travel x (model.md sections 5
     and 11.5): returns (cos beta, sin beta, d cos(beta)/dx [1/m], s [m]) where
@@ -35,7 +35,7 @@ def cable_geometry(x, cos_beta0, sin_beta0, geometric, D, H, L0):
     return d / L, H / L, -H * H / (L * L * L), L0 - L
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def travel_at_payout(s, cos_beta0, geometric, D, H, L0):
     """Shuttle travel x at which the shuttle has drawn cable length s [m]
     (inverse of :func:`cable_geometry`'s s; NaN if the cable cannot give it)."""

@@ -10,10 +10,11 @@ from numba import njit
 
 from . import params as P
 from .gas import iso6358_mass_flow, jet_speed_from, nozzle_flow
+from .kernel import kernel
 from .variant import param
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _ramp(s, law):
     """Opening law on the normalised time s in [0, 1]: linear, or smooth
     (smoothstep 3s^2 - 2s^3: zero slope at both ends, model.md section 11.2)."""
@@ -26,7 +27,7 @@ def _ramp(s, law):
     return s
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def opening_fraction(t, p, paper=None):
     """Fraction of the full flow area open at time t [-] (model.md sections 2
     and 11.2): it starts to open after the delay, opens over the opening
@@ -48,7 +49,7 @@ def opening_fraction(t, p, paper=None):
     return frac
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def valve_moving(t, p, paper=None):
     """True while the opening fraction changes with time (opening or closing)."""
     t0 = param(paper, p, P.T_DELAY, 0.0)
@@ -58,7 +59,7 @@ def valve_moving(t, p, paper=None):
     return 0.0 < t1 <= t < t1 + p[P.T_CLOSING]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def valve_flow(t, p, P_t, T_t, P_c, T_c, paper=None):
     """Signed valve mass flow, + from tank to cylinder [kg/s].
 

@@ -17,9 +17,9 @@ variants, and these two functions are the only place a switch is read.
 import math
 
 import numpy as np
-from numba import njit
 
 from . import params as P
+from .kernel import kernel
 
 GENERAL = None
 PAPER = True
@@ -34,7 +34,7 @@ _OFF_INDEX = np.array(list(OFF_VALUES), dtype=np.int64)
 _OFF_VALUE = np.array(list(OFF_VALUES.values()))
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def param(paper, p, i, off):
     """Parameter i of an option, or ``off`` (its value when the option is
     off) in the PAPER variant, where it is then a compile-time constant."""
@@ -43,13 +43,13 @@ def param(paper, p, i, off):
     return off
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def on(paper, p, i):
     """True when the option switch i is on (always False for PAPER)."""
     return param(paper, p, i, 0.0) != 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def options_off(p):
     """True if the parameter vector p has every option of section 11 off,
     so that the PAPER variant computes it exactly."""

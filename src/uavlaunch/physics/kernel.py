@@ -1,0 +1,25 @@
+"""How the functions of the hot path are compiled (docs/engine.md, "No
+reference counting on the hot path").
+
+numba counts the references to every array a compiled function holds: a
+call into its runtime to increment the count and one to decrement it, for
+each array argument of a function that calls another one, and for each row
+view such as ``K[s]``. On the paper model's :func:`~uavlaunch.physics.dynamics.evaluate`
+that bookkeeping was half the time of the call (104 -> 52 ns measured).
+The functions of the hot path neither allocate nor return nor keep an
+array, so nothing needs counting there: :data:`kernel` compiles them
+without numba's runtime (its ``_nrt=False`` option). A function decorated
+with it that allocates an array fails to compile, loudly; one that
+returned an array (or a view) would hand its caller an uncounted
+reference, so the rule is tested (tests/test_kernel.py): no ``kernel``
+function returns an array.
+"""
+
+from numba import njit
+
+OPTIONS = {"cache": True, "error_model": "numpy", "_nrt": False}
+"""numba options of a hot-path function (error_model "numpy": a division
+by zero gives inf or nan, as numpy does, instead of raising)."""
+
+kernel = njit(**OPTIONS)
+"""Decorator: compile a hot-path function without reference counting."""
