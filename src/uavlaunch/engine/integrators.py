@@ -551,8 +551,9 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 # the error constant is changing there, and growing at once
                 # was rejected again, ~1,000-fold, on the approach to a kink
                 grow = 1.0 if rejected else 5.0
-                fac = 0.9 * max(err, 1e-10) ** (-1.0 / order)
-                if method == METHOD_DOPRI5:
+                if method != METHOD_DOPRI5:
+                    fac = 0.9 * max(err, 1e-10) ** (-1.0 / order)
+                else:
                     # PI control (Gustafsson; the beta of Hairer & Wanner's
                     # DOPRI5): the last accepted error damps the growth, so a
                     # step limited by stability does not oscillate about its
