@@ -16,8 +16,14 @@ function returns an array.
 """
 
 from numba import njit
+from numba.core.cpu import CPUTargetOptions
 
-OPTIONS = {"cache": True, "error_model": "numpy", "_nrt": False}
+WITHOUT_COUNTING = hasattr(CPUTargetOptions, "_nrt")
+"""Whether this numba has the option (a private one, present in every
+release the project supports); without it the hot path still runs, with
+the counting and at about half the speed (tests/test_kernel.py fails)."""
+
+OPTIONS = {"cache": True, "error_model": "numpy", **({"_nrt": False} if WITHOUT_COUNTING else {})}
 """numba options of a hot-path function (error_model "numpy": a division
 by zero gives inf or nan, as numpy does, instead of raising)."""
 
