@@ -1,4 +1,6 @@
-"""Where one launch of the compiled Rodas4 engine spends its time.
+"""Where one launch of the compiled engine spends its time: Rodas4 at rtol
+1e-8 in detail, then the default path (method auto at the default
+accuracy's fast pass, DOPRI5 throughout on the reference launcher).
 
 Times numba-compiled loops over the engine's parts (dynamics.evaluate,
 dynamics.event_functions, rosenbrock.jacobian, one rosenbrock.rodas4_step and
@@ -9,23 +11,30 @@ Jacobians, events, f-evals), and prints the estimated breakdown against the
 measured total. All times are best-of-N (minimum) wall times measured in
 this process: the machine is shared and noisy.
 
-    python benchmarks/profile_engine.py
+    python benchmarks/profile_engine.py [--rodas4-only]
 """
+
+import sys
 
 import numpy as np
 from _common import reference_launcher
 from _timing import best_of
 from numba import njit
 
-from uavlaunch.engine.error_control import state_count
+from uavlaunch.config.accuracy import fast_tolerances
+from uavlaunch.engine.error_control import state_count, state_ok
 from uavlaunch.engine.integrators import (
+    METHOD_AUTO,
     METHOD_RODAS4,
+    N_ACC,
+    _accumulate,
     _dense_guess,
     _locate,
     _location_tolerance,
     integrate,
 )
 from uavlaunch.engine.rosenbrock import N_WORK, _factor, _solve, dynamic_size, jacobian, rodas4_step
+from uavlaunch.engine.runge_kutta import dopri5_step, dopri5_stiffness
 from uavlaunch.physics import params as P
 from uavlaunch.physics.dynamics import N_EVENTS, evaluate, event_functions
 from uavlaunch.physics.variant import variant_of
@@ -124,6 +133,7 @@ def _loop_locate(n, ev, t, y, h, p, stage, mode, paper):
     g0, g1 = np.empty(N_EVENTS), np.empty(N_EVENTS)
     event_functions(t, y, p, stage, aux, g0, paper)
     y1, f1, ys = np.empty(P.N_STATES), np.empty(P.N_STATES), np.zeros(P.N_STATES)
+    fs, gs = np.zeros(P.N_STATES), np.empty(N_EVENTS)  # the location's scratch
     trials, acc = 0, 0.0
     for _ in range(n):
         rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, RTOL, ATOL, paper)
@@ -133,9 +143,79 @@ def _loop_locate(n, ev, t, y, h, p, stage, mode, paper):
                             K[6], K[7], aux, g1.copy(),
                             _location_tolerance(METHOD_RODAS4, ev, p, RTOL), paper)
         s, trials, _ = _locate(METHOD_RODAS4, ev, t, y, f0, h, g0[ev], g1[ev], s, p, stage,
-                               mode, K, J, LU, aux, RTOL, ATOL, ys, paper)
+                               mode, K, J, LU, aux, RTOL, ATOL, ys, fs, gs, paper)
         acc += s
     return trials, acc
+
+
+@njit
+def _loop_dopri5(n, t, y, h, p, stage, mode, paper):
+    """One DOPRI5 step (six evaluations, the stage sums and the error norm)."""
+    f0, K, _, _, aux = _setup_step(t, y, p, stage, mode, paper)
+    y1 = np.empty(P.N_STATES)
+    acc = 0.0
+    for _ in range(n):
+        acc += dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, 1e-6, 1e-8, paper)
+    return acc
+
+
+@njit
+def _loop_accepted(n, t, y, h, p, stage, mode, paper):
+    """What the driver does after an accepted DOPRI5 step besides the step:
+    the state check, the event functions, the stiffness test and the
+    summary accumulators."""
+    f0, K, _, _, aux = _setup_step(t, y, p, stage, mode, paper)
+    y1, g = np.empty(P.N_STATES), np.empty(N_EVENTS)
+    acc_sum, inv_size = np.zeros(N_ACC), np.ones(P.N_STATES)
+    dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, 1e-6, 1e-8, paper)
+    acc = 0.0
+    for _ in range(n):
+        ok = state_ok(y1, p, paper)
+        event_functions(t + h, y1, p, stage, aux, g, paper)
+        acc += dopri5_stiffness(K, inv_size, state_count(p, paper)) + g[0] + ok
+        _accumulate(acc_sum, y1, aux, stage, p, paper)
+    return acc
+
+
+def default_path(p, paper, s):
+    """The breakdown of the reference launch as the default accuracy solves it."""
+    rtol, atol = fast_tolerances(s.method, s.accuracy)
+
+    def run(record, max_steps=s.max_steps):
+        return integrate(p, METHOD_AUTO, rtol, atol, H0, s.t_max, max_steps, False, record,
+                         np.inf, paper)
+
+    run(False)
+    t_total, out = best_of(lambda: run(False), 200)
+    t_setup, _ = best_of(lambda: run(False, 0), 200)
+    n_acc, n_rej, nfev = out[9], out[10], out[11]
+    T, Y, stage, mode = run(True)[:4]
+    j = int(np.searchsorted(T, 0.5 * T[-1]))
+    args = (T[j], Y[j].copy(), T[j + 1] - T[j], p, int(stage[j]), int(mode[j]), paper)
+    c_eval = per_call(_loop_evaluate, T[j], Y[j].copy(), p, int(stage[j]), int(mode[j]), paper)
+    c_step = per_call(_loop_dopri5, *args)
+    c_after = per_call(_loop_accepted, *args)
+    print(f"\nthe default path: method auto, the default accuracy's fast pass (rtol {rtol:g}, "
+          f"atol {atol:g}): {n_acc} accepted + {n_rej} rejected steps, {nfev} f-evals, "
+          f"{out[13]} switches to Rodas4")
+    print(f"measured total (best of 200): {t_total * 1e6:.1f} us")
+    print(f"evaluate {c_eval * 1e9:.0f} ns; dopri5_step {c_step * 1e9:.0f} ns "
+          f"({c_step / c_eval:.1f} evaluates); after an accepted step {c_after * 1e9:.0f} ns")
+    parts = [
+        ("step attempts x dopri5_step", (n_acc + n_rej) * c_step,
+         f"{n_acc + n_rej} x {c_step * 1e9:.0f} ns"),
+        ("  of which 6 evaluates", (n_acc + n_rej) * 6 * c_eval, ""),
+        ("accepted steps: checks, events, stiffness, summary", n_acc * c_after,
+         f"{n_acc} x {c_after * 1e9:.0f} ns"),
+        ("call + setup (integrate with max_steps=0)", t_setup, ""),
+    ]
+    est = sum(v for name, v, _ in parts if not name.startswith("  "))
+    parts.append(("the rest: event location, rejections, the driver", t_total - est,
+                  f"{nfev - 6 * (n_acc + n_rej)} f-evals outside the steps"))
+    print(f"\n{'estimated breakdown of one launch':52s} {'us':>8} {'share':>6}")
+    for name, v, how in parts:
+        print(f"{name:52s} {v * 1e6:8.1f} {v / t_total:6.1%}  {how}")
+    print(f"{'measured total':52s} {t_total * 1e6:8.1f} {1:6.1%}")
 
 
 def per_call(loop, *args, n=20000, repeat=7):
@@ -236,6 +316,8 @@ def main():
     print(f"to reach 50 us at {c_eval * 1e9:.0f} ns per evaluate: at most "
           f"{50e-6 / c_eval:.0f} evaluates per launch, or {50e-6 / t_total * nfev:.0f} "
           f"f-evals at the present total cost per f-eval")
+    if "--rodas4-only" not in sys.argv:
+        default_path(p, paper, s)
 
 
 if __name__ == "__main__":

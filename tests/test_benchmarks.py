@@ -24,7 +24,7 @@ BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
 SCRIPTS = [
     ("engine_vs_scipy.py", (), "ratio LSODA / engine:"),
-    ("profile_engine.py", (), "estimated breakdown of one launch"),
+    ("profile_engine.py", (), "the default path: method auto"),
     ("design_set_speed.py", ("20", "5"), "mean per launch, as simulate() solves it:"),
     ("accuracy.py", ("20", "5"), "solver.accuracy -> tolerances, checked on this set:"),
     ("robustness.py", ("200",), "failed rows carrying a launch velocity: 0"),

@@ -196,9 +196,9 @@ def _dense_guess(method, ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs,
     return s_hi * h, evals
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, LU, aux,
-            rtol, atol, ys, paper):
+            rtol, atol, ys, fs, g, paper):
     """Step size s in (0, h] at which event ``ev`` fires, given g_lo > 0 at
     s = 0 and g_hi <= 0 at s = h: the Illinois method on real steps, tried
     first at ``s_guess`` when one is given (> 0). It stops at a trial whose
@@ -206,9 +206,8 @@ def _locate(method, ev, t, y, f0, h, g_lo, g_hi, s_guess, p, stage, mode, K, J, 
     bracket is at round-off, returning its end where the event has
     happened). Returns (s, number of trial steps, whether ``ys`` holds the
     state one real step s from (t, y): then the caller need not take that
-    step again)."""
-    fs = np.zeros(P.N_STATES)
-    g = np.empty(N_EVENTS)
+    step again). ``fs`` and ``g`` are scratch for f and the event functions
+    at the trial points."""
     tol_g = _location_tolerance(method, ev, p, rtol)
     tol_s = 1e-14 * max(1.0, t) + 1e-15
     s_lo, s_hi = 0.0, h
@@ -390,6 +389,8 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
     g0 = np.empty(N_EVENTS)
     g1 = np.empty(N_EVENTS)
     ys_loc = np.zeros(n)  # the event location's trial state (zeros: see K)
+    fs_loc = np.zeros(n)  # ... f there
+    g_loc = np.empty(N_EVENTS)  # ... and the event functions (scratch)
     y_ev = np.zeros(n)
     ev_found = np.empty(N_EVENTS, dtype=np.int64)
     s_guess = np.empty(N_EVENTS)
@@ -513,9 +514,10 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                     if method == METHOD_RODAS4 or method == METHOD_DOPRI5:
                         # scratch rows the step's dense output does not use
                         row = 6 if method == METHOD_RODAS4 else 9
+                        _copy(g_loc, g1)
                         s_guess[n_found], evals = _dense_guess(
                             method, i, t, y, y1, h_try, g0[i], g1[i], p, stage, mode, K, K[row],
-                            K[row + 1], aux, g1.copy(), _location_tolerance(method, i, p, rtol),
+                            K[row + 1], aux, g_loc, _location_tolerance(method, i, p, rtol),
                             paper,
                         )
                         nfev += evals
@@ -526,7 +528,7 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                 i = ev_found[k]
                 s, trials, exact = _locate(method, i, t, y, f0, h_try, g0[i], g1[i], s_guess[k],
                                            p, stage, mode, K, J, LU, aux, rtol, atol, ys_loc,
-                                           paper)
+                                           fs_loc, g_loc, paper)
                 nfev += trials * (step_evals + 1)
                 if s < s_ev or ev < 0:
                     ev = i
