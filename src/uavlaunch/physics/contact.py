@@ -50,7 +50,9 @@ def solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb
                       g, ct, st, fx, fy, mz):
     """Acceleration and normal forces of the shuttle in one contact mode
     (cb, sb, ct, st: cosine and sine of the cable angle beta and the rail
-    angle theta).
+    angle theta). Inlined where it is called (into the model function
+    through dynamics.contact_at), so its callers pass its arguments
+    written out, never as ``*args``.
 
     Solves the 3 x 3 system of model.md section 6 for (a, N_A, N_B):
         x-force:  M a + mu (N_A + N_B)         = T cos(beta) - M g sin(theta) + fx

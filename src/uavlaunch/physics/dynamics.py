@@ -94,7 +94,9 @@ def shuttle_mode(p, current, mu, T):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def contact_at(p, mode, mu, aux):
-    """solve_contact_ext with the inputs :func:`evaluate` left in aux."""
+    """solve_contact_ext with the inputs :func:`evaluate` left in aux
+    (inlined into it with solve_contact_ext, so the arguments are written
+    out: numba does not inline a call with star-arguments)."""
     (gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F, g, ct, st, fx, fy,
      mz) = _pull_from(p, aux)
     return solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb,

@@ -11,8 +11,10 @@ array, so nothing needs counting there: :data:`kernel` compiles them
 without numba's runtime (its ``_nrt=False`` option). A function decorated
 with it that allocates an array fails to compile, loudly; one that
 returned an array (or a view) would hand its caller an uncounted
-reference, so the rule is tested (tests/test_kernel.py): no ``kernel``
-function returns an array.
+reference, so the rule is tested on the cold compile, where every
+signature is typed (tests/test_numba_cache.py): no ``kernel`` function
+returns an array. tests/test_kernel.py checks that the hot path is
+compiled so and that numba's memory stays balanced.
 """
 
 from numba import njit

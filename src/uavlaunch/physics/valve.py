@@ -63,7 +63,9 @@ def valve_moving(t, p, paper=None):
 def valve_flow(t, p, P_t, T_t, P_c, T_c, paper=None):
     """Signed valve mass flow, + from tank to cylinder [kg/s].
 
-    Returns (mdot, choked, jet speed [m/s], opening fraction).
+    Returns (mdot, choked, jet speed [m/s], opening fraction). Inlined where
+    it is called (the model function: a call less per evaluation, about
+    10 % of it; docs/engine.md, "No reference counting on the hot path").
     """
     frac = opening_fraction(t, p, paper)
     if P_t >= P_c:
