@@ -8,7 +8,16 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from uavlaunch.physics.contact import select_mode, solve_contact, station_side
+from uavlaunch.physics import params as P
+from uavlaunch.physics.contact import (
+    select_mode,
+    select_mode_ext,
+    solve_contact,
+    solve_contact_ext,
+    station_side,
+)
+from uavlaunch.physics.dynamics import _pull_only, shuttle_contact, shuttle_mode
+from uavlaunch.physics.packing import pack
 
 geometry = st.fixed_dictionaries(
     {
@@ -135,3 +144,18 @@ def test_mode_is_kept_while_valid():
     # a pull below the CG line with the CG high lifts the front wheel
     d.update(y_cg=0.3, y_F=-0.1, T=2000.0)
     assert select_mode(0, *args(d)) == 2
+
+
+def test_the_launcher_level_contact_calls_agree_with_the_solve(pl40):
+    # solve_contact_ext is inlined into its compiled callers, which must pass
+    # its arguments written out (numba inlines no call with *args): each
+    # launcher-level wrapper compiles and gives the solve's own numbers
+    # (called here from Python with the same inputs)
+    p = pack(pl40)
+    for T in (0.0, 800.0, 4000.0):
+        inputs = _pull_only(p, T)
+        for mu in (p[P.MU_S], p[P.MU_K]):
+            for mode in range(4):
+                np.testing.assert_array_equal(shuttle_contact(p, mode, mu, T),
+                                              solve_contact_ext(mode, mu, *inputs))
+            assert shuttle_mode(p, 0, mu, T) == select_mode_ext(0, mu, *inputs)

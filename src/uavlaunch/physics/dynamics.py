@@ -82,7 +82,10 @@ def _pull_from(p, aux):
 def shuttle_contact(p, mode, mu, T):
     """solve_contact for this launcher's geometry at cable tension T [N]
     (cable angle at x = 0, no inertia or aerodynamic terms)."""
-    return solve_contact_ext(mode, mu, *_pull_only(p, T))
+    (gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F, g, ct, st, fx, fy,
+     mz) = _pull_only(p, T)
+    return solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb,
+                             x_F, y_F, g, ct, st, fx, fy, mz)
 
 
 @kernel
