@@ -25,6 +25,7 @@ from uavlaunch.config.accuracy import fast_tolerances
 from uavlaunch.engine.error_control import state_count, state_ok
 from uavlaunch.engine.integrators import (
     METHOD_AUTO,
+    METHOD_DOPRI5,
     METHOD_RODAS4,
     N_ACC,
     _accumulate,
@@ -86,12 +87,18 @@ def _setup_step(t, y, p, stage, mode, paper):
 
 
 @njit
-def _loop_step(n, t, y, h, p, stage, mode, paper):
+def _loop_step(n, method, t, y, h, p, stage, mode, paper):
+    """n steps of one method from the same state: Rodas4 (five evaluations,
+    one LU, six solves) at RTOL, or DOPRI5 (six evaluations, the stage sums
+    and the error norm) at the default accuracy's fast pass."""
     f0, K, J, LU, aux = _setup_step(t, y, p, stage, mode, paper)
     y1 = np.empty(P.N_STATES)
     acc = 0.0
     for _ in range(n):
-        acc += rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, RTOL, ATOL, paper)
+        if method == METHOD_RODAS4:
+            acc += rodas4_step(t, y, f0, h, p, stage, mode, J, LU, K, y1, aux, RTOL, ATOL, paper)
+        else:
+            acc += dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, 1e-6, 1e-8, paper)
     return acc
 
 
@@ -149,17 +156,6 @@ def _loop_locate(n, ev, t, y, h, p, stage, mode, paper):
 
 
 @njit
-def _loop_dopri5(n, t, y, h, p, stage, mode, paper):
-    """One DOPRI5 step (six evaluations, the stage sums and the error norm)."""
-    f0, K, _, _, aux = _setup_step(t, y, p, stage, mode, paper)
-    y1 = np.empty(P.N_STATES)
-    acc = 0.0
-    for _ in range(n):
-        acc += dopri5_step(t, y, f0, h, p, stage, mode, K, y1, aux, 1e-6, 1e-8, paper)
-    return acc
-
-
-@njit
 def _loop_accepted(n, t, y, h, p, stage, mode, paper):
     """What the driver does after an accepted DOPRI5 step besides the step:
     the state check, the event functions, the stiffness test and the
@@ -177,23 +173,30 @@ def _loop_accepted(n, t, y, h, p, stage, mode, paper):
     return acc
 
 
-def default_path(p, paper, s):
-    """The breakdown of the reference launch as the default accuracy solves it."""
-    rtol, atol = fast_tolerances(s.method, s.accuracy)
+def measure(p, paper, s, method, rtol, atol):
+    """(best time of a launch, of its call and set-up alone (no step), its
+    output without and with the stored series) for one method and tolerances."""
 
     def run(record, max_steps=s.max_steps):
-        return integrate(p, METHOD_AUTO, rtol, atol, H0, s.t_max, max_steps, False, record,
+        return integrate(p, method, rtol, atol, H0, s.t_max, max_steps, False, record,
                          np.inf, paper)
 
     run(False)
     t_total, out = best_of(lambda: run(False), 200)
     t_setup, _ = best_of(lambda: run(False, 0), 200)
+    return t_total, t_setup, out, run(True)
+
+
+def default_path(p, paper, s):
+    """The breakdown of the reference launch as the default accuracy solves it."""
+    rtol, atol = fast_tolerances(s.method, s.accuracy)
+    t_total, t_setup, out, rec = measure(p, paper, s, METHOD_AUTO, rtol, atol)
     n_acc, n_rej, nfev = out[9], out[10], out[11]
-    T, Y, stage, mode = run(True)[:4]
+    T, Y, stage, mode = rec[:4]
     j = int(np.searchsorted(T, 0.5 * T[-1]))
     args = (T[j], Y[j].copy(), T[j + 1] - T[j], p, int(stage[j]), int(mode[j]), paper)
     c_eval = per_call(_loop_evaluate, T[j], Y[j].copy(), p, int(stage[j]), int(mode[j]), paper)
-    c_step = per_call(_loop_dopri5, *args)
+    c_step = per_call(_loop_step, METHOD_DOPRI5, *args)
     c_after = per_call(_loop_accepted, *args)
     print(f"\nthe default path: method auto, the default accuracy's fast pass (rtol {rtol:g}, "
           f"atol {atol:g}): {n_acc} accepted + {n_rej} rejected steps, {nfev} f-evals, "
@@ -233,15 +236,8 @@ def main():
     paper = variant_of(p)  # the lean compiled path, as simulate() uses it
     s = launcher.solver
 
-    def run(record, max_steps=s.max_steps):
-        return integrate(p, METHOD_RODAS4, RTOL, ATOL, H0, s.t_max, max_steps, False, record,
-                         np.inf, paper)
-
-    run(False)
-    t_total, out = best_of(lambda: run(False), 200)
-    t_setup, _ = best_of(lambda: run(False, 0), 200)
+    t_total, t_setup, out, rec = measure(p, paper, s, METHOD_RODAS4, RTOL, ATOL)
     n_acc, n_rej, nfev = out[9], out[10], out[11]
-    rec = run(True)
     T, Y, stage, mode, ev_code, ev_t = rec[0], rec[1], rec[2], rec[3], rec[4], rec[5]
     n_ev = len(ev_code)
     n_jac = n_acc  # a new Jacobian after every accepted step and event (none reused)
@@ -258,7 +254,7 @@ def main():
     c_held = per_call(_loop_evaluate, 0.0, Y[0].copy(), p, int(stage[0]), int(mode[0]), paper)
     c_events = per_call(_loop_events, tj, yj, p, sj, mj, paper)
     c_jac = per_call(_loop_jacobian, tj, yj, p, sj, mj, paper)
-    c_step = per_call(_loop_step, tj, yj, h, p, sj, mj, paper)
+    c_step = per_call(_loop_step, METHOD_RODAS4, tj, yj, h, p, sj, mj, paper)
     c_la = per_call(_loop_linear_algebra, tj, yj, h, p, sj, mj, paper)
     print(f"evaluate (sliding / held):           {c_eval * 1e9:7.0f} / {c_held * 1e9:.0f} ns")
     print(f"event_functions:                     {c_events * 1e9:7.0f} ns")
