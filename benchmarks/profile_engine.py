@@ -147,7 +147,7 @@ def _loop_locate(n, ev, t, y, h, p, stage, mode, paper):
         evaluate(t + h, y1, p, stage, mode, f1, aux, paper)
         event_functions(t + h, y1, p, stage, aux, g1, paper)
         s, _ = _dense_guess(METHOD_RODAS4, ev, t, y, y1, h, g0[ev], g1[ev], p, stage, mode, K,
-                            K[6], K[7], aux, g1.copy(),
+                            K[6], K[7], aux, gs,
                             _location_tolerance(METHOD_RODAS4, ev, p, RTOL), paper)
         s, trials, _ = _locate(METHOD_RODAS4, ev, t, y, f0, h, g0[ev], g1[ev], s, p, stage,
                                mode, K, J, LU, aux, RTOL, ATOL, ys, fs, gs, paper)

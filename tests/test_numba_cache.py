@@ -107,4 +107,5 @@ def test_a_cold_run_compiles_no_helper_once_per_constant(tmp_path):
     assert sorted(general & paper) == []
     kernel = [(name, returns) for name, _, _, returns, counted in compiles if not counted]
     assert len(kernel) > 40  # the hot path compiled as kernel functions
+    assert [k for k in kernel if k[1] == "?"] == []  # every return type was read
     assert [k for k in kernel if holds_reference(k[1])] == []

@@ -172,7 +172,8 @@ def _dense_guess(method, ev, t, y, y1, h, g_lo, g_hi, p, stage, mode, K, ys, fs,
     """Root of event ``ev`` on the dense output of the last step (Rodas4's
     order 3, DOPRI5's order 4), as a step size in (0, h] (Illinois method;
     only f evaluations, no steps), to within tol_g of zero or a bracket at
-    round-off. Returns (s, f evaluations)."""
+    round-off; ys, fs and g are scratch for the trial points' state, f and
+    event functions. Returns (s, f evaluations)."""
     s_lo, s_hi = 0.0, 1.0
     side = np.int64(0)  # not a literal 0: one compiled _illinois_update (see _log_event)
     strict = g_lo == 0.0
@@ -514,7 +515,6 @@ def integrate(p, method, rtol, atol, h0, t_max, max_steps, allow_t_end, record, 
                     if method == METHOD_RODAS4 or method == METHOD_DOPRI5:
                         # scratch rows the step's dense output does not use
                         row = 6 if method == METHOD_RODAS4 else 9
-                        _copy(g_loc, g1)
                         s_guess[n_found], evals = _dense_guess(
                             method, i, t, y, y1, h_try, g0[i], g1[i], p, stage, mode, K, K[row],
                             K[row + 1], aux, g_loc, _location_tolerance(method, i, p, rtol),

@@ -52,7 +52,7 @@ def solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb
     (cb, sb, ct, st: cosine and sine of the cable angle beta and the rail
     angle theta). Inlined where it is called (into the model function
     through dynamics.contact_at), so its callers pass its arguments
-    written out, never as ``*args``.
+    written out, never as ``*args`` (dynamics._solve_contact_with).
 
     Solves the 3 x 3 system of model.md section 6 for (a, N_A, N_B):
         x-force:  M a + mu (N_A + N_B)         = T cos(beta) - M g sin(theta) + fx

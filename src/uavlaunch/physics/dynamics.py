@@ -78,14 +78,22 @@ def _pull_from(p, aux):
                      aux[P.AX_FY], aux[P.AX_MZ])
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _solve_contact_with(mode, mu, inputs):
+    """contact.solve_contact_ext for the inputs of :func:`_geometry`. The
+    solve is inlined where it is called, and numba inlines no call with
+    ``*args``: this is the one place its arguments are written out."""
+    (gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F, g, ct, st, fx, fy,
+     mz) = inputs
+    return solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb,
+                             x_F, y_F, g, ct, st, fx, fy, mz)
+
+
 @kernel
 def shuttle_contact(p, mode, mu, T):
     """solve_contact for this launcher's geometry at cable tension T [N]
     (cable angle at x = 0, no inertia or aerodynamic terms)."""
-    (gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F, g, ct, st, fx, fy,
-     mz) = _pull_only(p, T)
-    return solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb,
-                             x_F, y_F, g, ct, st, fx, fy, mz)
+    return _solve_contact_with(mode, mu, _pull_only(p, T))
 
 
 @kernel
@@ -98,12 +106,8 @@ def shuttle_mode(p, current, mu, T):
 @njit(cache=True, inline="always", error_model="numpy")
 def contact_at(p, mode, mu, aux):
     """solve_contact_ext with the inputs :func:`evaluate` left in aux
-    (inlined into it with solve_contact_ext, so the arguments are written
-    out: numba does not inline a call with star-arguments)."""
-    (gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb, x_F, y_F, g, ct, st, fx, fy,
-     mz) = _pull_from(p, aux)
-    return solve_contact_ext(mode, mu, gravity_only, M, x_cg, y_cg, x_B, r, T0, m_t, cb, sb,
-                             x_F, y_F, g, ct, st, fx, fy, mz)
+    (inlined into it, with the solve)."""
+    return _solve_contact_with(mode, mu, _pull_from(p, aux))
 
 
 @kernel
